@@ -1,0 +1,98 @@
+"""What a trace returns: absorbed spectra per object and face, their errors, and the energy ledger."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .spectrum import SpectralGrid
+from .units import umol_per_joule
+
+LEDGER_TERMS = ("emitted", "absorbed", "escaped", "cut_depth", "cut_power", "lost_roulette", "lost_reweight")
+
+
+class TraceResult:
+    """Absorbed power (W per bucket) with 1-sigma standard errors, and the energy ledger.
+
+    Ledger terms (W): emitted = absorbed + escaped + cut_depth + cut_power + lost_roulette +
+    lost_reweight. The last two are the net power removed by Russian roulette and by the
+    reweighting of full-spectrum photons at reflect/transmit choices; both average to zero.
+    """
+
+    def __init__(self, grid: SpectralGrid, settings, objects: list[str], face_slices: dict,
+                 stats, *, spectral_strategy: str, segments: int, timings: dict, device: str,
+                 lamp_power_w: np.ndarray):
+        self.grid = grid
+        self.settings = settings
+        self.photons = settings.photons
+        self.spectral_strategy = spectral_strategy
+        self.segments = int(segments)
+        self.timings = dict(timings)
+        self.device = device
+        self.lamp_power_w = lamp_power_w
+        self._index = {name: i for i, name in enumerate(objects)}
+        self._face_slices = face_slices
+        self._stats = stats
+        self.ledger_spectral = {t: stats.total("ledger")[i] for i, t in enumerate(LEDGER_TERMS)}
+        self.ledger_spectral_stderr = {t: stats.stderr("ledger")[i] for i, t in enumerate(LEDGER_TERMS)}
+        self.ledger = {t: float(stats.total("ledger_total")[i]) for i, t in enumerate(LEDGER_TERMS)}
+        self.ledger_stderr = {t: float(stats.stderr("ledger_total")[i]) for i, t in enumerate(LEDGER_TERMS)}
+
+    @property
+    def wavelengths(self) -> np.ndarray:
+        """Bucket centres, nm."""
+        return self.grid.centres_nm
+
+    @property
+    def objects(self) -> list[str]:
+        return list(self._index)
+
+    def _pick(self, figure: str, name: str, per_face: bool, stderr: bool):
+        if name not in self._index:
+            raise KeyError(f"no object named {name!r} in this result (objects: {', '.join(self._index)})")
+        get = self._stats.stderr if stderr else self._stats.total
+        if not per_face:
+            return get(f"object{figure}")[self._index[name]]
+        if name not in self._face_slices:
+            raise KeyError(f"object {name!r} was traced without per-face tallies (add it with per_face=True)")
+        return get(f"face{figure}")[self._face_slices[name]]
+
+    def absorbed(self, name: str, per_face: bool = False) -> np.ndarray:
+        """Absorbed power, W per bucket: shape (buckets,), or (faces, buckets) with ``per_face``."""
+        return self._pick("", name, per_face, stderr=False)
+
+    def stderr(self, name: str, per_face: bool = False) -> np.ndarray:
+        """1-sigma standard error of :meth:`absorbed`, same shape."""
+        return self._pick("", name, per_face, stderr=True)
+
+    def total(self, name: str, per_face: bool = False):
+        """Absorbed power summed over buckets, W (per face: shape (faces,))."""
+        value = self._pick("_total", name, per_face, stderr=False)
+        return value if per_face else float(value)
+
+    def total_stderr(self, name: str, per_face: bool = False):
+        value = self._pick("_total", name, per_face, stderr=True)
+        return value if per_face else float(value)
+
+    def absorbed_umol_s(self, name: str, per_face: bool = False) -> np.ndarray:
+        """Absorbed photon flux per bucket, µmol/s, taking each bucket's photons at its centre wavelength."""
+        return self.absorbed(name, per_face) * umol_per_joule(self.wavelengths)
+
+    def ledger_residual(self) -> float:
+        """|emitted - Σ other terms| / emitted: 0 up to float64 rounding."""
+        e = self.ledger["emitted"]
+        rest = sum(v for k, v in self.ledger.items() if k != "emitted")
+        return abs(e - rest) / e if e else 0.0
+
+    def summary(self) -> str:
+        """The ledger as a small table (W and % of emitted)."""
+        e = self.ledger["emitted"] or 1.0
+        lines = [f"{'term':<14}{'W':>16}{'± 1σ':>14}{'% emitted':>12}"]
+        for t in LEDGER_TERMS:
+            lines.append(f"{t:<14}{self.ledger[t]:>16.6f}{self.ledger_stderr[t]:>14.6f}{100 * self.ledger[t] / e:>12.4f}")
+        lines.append(f"ledger residual (relative): {self.ledger_residual():.3e}")
+        return "\n".join(lines)
+
+    def __repr__(self):
+        return (f"TraceResult({self.photons} photons, {len(self._index)} objects, "
+                f"{self.grid.n_buckets} buckets, absorbed {self.ledger['absorbed']:.6g} W "
+                f"of {self.ledger['emitted']:.6g} W)")

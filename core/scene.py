@@ -1,0 +1,111 @@
+"""The scene a trace sees: named triangle meshes with materials, and lamps. Metres, world space."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import InputError
+from .lamps import Lamp
+from .material import Material
+
+
+class Mesh:
+    """A named triangle mesh with one material.
+
+    ``per_face`` keeps absorbed power per face (memory: faces × buckets × 8 bytes on the GPU);
+    otherwise only the object's total is tallied.
+    """
+
+    def __init__(self, name, vertices, faces, material, per_face=False):
+        if not isinstance(name, str) or not name:
+            raise InputError(f"mesh name must be a non-empty string, got {name!r}")
+        self.name = name
+        v = np.asarray(vertices)
+        if v.ndim != 2 or v.shape[1] != 3 or v.shape[0] < 3:
+            raise InputError(f"object {name!r}: vertices must have shape (n>=3, 3), got {v.shape}")
+        if not np.issubdtype(v.dtype, np.number):
+            raise InputError(f"object {name!r}: vertices must be numbers, got dtype {v.dtype}")
+        v = v.astype(np.float64)
+        bad = ~np.isfinite(v).all(axis=1)
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            raise InputError(f"object {name!r}: vertex {i} is not finite: {tuple(v[i])} "
+                             f"({int(bad.sum())} such vertices)")
+        f = np.asarray(faces)
+        if f.ndim != 2 or f.shape[1] != 3 or f.shape[0] < 1:
+            raise InputError(f"object {name!r}: faces must have shape (m>=1, 3), got {f.shape}")
+        if not np.issubdtype(f.dtype, np.integer):
+            if not np.issubdtype(f.dtype, np.floating) or not np.all(f == np.round(f)):
+                raise InputError(f"object {name!r}: faces must hold integer vertex indices")
+        f = f.astype(np.int64)
+        out = (f < 0) | (f >= len(v))
+        if out.any():
+            i = int(np.flatnonzero(out.any(axis=1))[0])
+            raise InputError(f"object {name!r}: face {i} refers to vertex {tuple(f[i])} "
+                             f"outside 0..{len(v) - 1}")
+        if not isinstance(material, Material):
+            raise InputError(f"object {name!r}: material must be a greenflux.Material, got {type(material).__name__}")
+        self.vertices, self.faces = v, f
+        self.material = material
+        self.per_face = bool(per_face)
+
+    @property
+    def triangles(self) -> np.ndarray:
+        """(m, 3, 3) vertex coordinates of each face, m."""
+        return self.vertices[self.faces]
+
+    def face_areas_m2(self) -> np.ndarray:
+        t = self.triangles
+        return 0.5 * np.linalg.norm(np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]), axis=1)
+
+    def __repr__(self):
+        return f"Mesh({self.name!r}, {len(self.faces)} faces, {self.material.name!r}, per_face={self.per_face})"
+
+
+class Scene:
+    """Meshes and lamps to trace. ``add_mesh`` and ``add_lamp`` validate as they go."""
+
+    def __init__(self):
+        self.meshes: list[Mesh] = []
+        self.lamps: list[Lamp] = []
+        self._names: set[str] = set()
+
+    def add_mesh(self, name, vertices, faces, material, per_face=False) -> Mesh:
+        if name in self._names:
+            raise InputError(f"object {name!r} is already in the scene: names must be unique")
+        mesh = Mesh(name, vertices, faces, material, per_face)
+        self.meshes.append(mesh)
+        self._names.add(name)
+        return mesh
+
+    def add_lamp(self, lamp: Lamp) -> Lamp:
+        if not isinstance(lamp, Lamp):
+            raise InputError(f"add_lamp takes a greenflux lamp, got {type(lamp).__name__}")
+        self.lamps.append(lamp)
+        return lamp
+
+    def mesh(self, name) -> Mesh:
+        for m in self.meshes:
+            if m.name == name:
+                return m
+        raise KeyError(f"no object named {name!r} in the scene")
+
+    @property
+    def triangle_count(self) -> int:
+        return sum(len(m.faces) for m in self.meshes)
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """Axis-aligned bounds of all mesh vertices actually used by faces, m."""
+        lo = np.min([m.vertices[np.unique(m.faces)].min(axis=0) for m in self.meshes], axis=0)
+        hi = np.max([m.vertices[np.unique(m.faces)].max(axis=0) for m in self.meshes], axis=0)
+        return lo, hi
+
+    def check_traceable(self):
+        """Raise InputError unless the scene has geometry and a lamp with power."""
+        if not self.meshes:
+            raise InputError("the scene is empty: add at least one mesh before tracing")
+        if not self.lamps:
+            raise InputError("the scene has no lamps: add a lamp before tracing")
+
+    def __repr__(self):
+        return f"Scene({len(self.meshes)} meshes, {self.triangle_count} faces, {len(self.lamps)} lamps)"

@@ -1,0 +1,120 @@
+"""The one place GreenFlux creates an OpenGL context: standalone and headless, never Blender's.
+
+Order tried: EGL (surfaceless, via glcontext), then OSMesa (Mesa's off-screen library, loaded
+with ctypes). ``GREENFLUX_GL_BACKEND=egl|osmesa`` picks one. Compute shaders need OpenGL 4.3
+and 64-bit integers in shaders (GL_ARB_gpu_shader_int64). When nothing works, GLContextError says
+what was tried and why each failed.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import ctypes.util
+import os
+from collections import deque
+
+import moderngl
+
+from ..core.errors import GLContextError
+
+REQUIRED_GL = 430
+REQUIRED_EXTENSIONS = ("GL_ARB_gpu_shader_int64",)
+
+_cache: dict[tuple, moderngl.Context] = {}
+
+
+def _egl(libegl=None):
+    settings = {"backend": "egl"}
+    if libegl is not None:
+        settings["libegl"] = libegl
+    return moderngl.create_context(require=REQUIRED_GL, standalone=True, **settings)
+
+
+class _OSMesaLoader:
+    """glcontext-style loader over an OSMesa context made current on a 1×1 buffer."""
+
+    def __init__(self, library):
+        lib = ctypes.CDLL(library)
+        lib.OSMesaCreateContextAttribs.restype = ctypes.c_void_p
+        lib.OSMesaCreateContextAttribs.argtypes = [ctypes.POINTER(ctypes.c_int), ctypes.c_void_p]
+        lib.OSMesaMakeCurrent.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_uint, ctypes.c_int, ctypes.c_int]
+        lib.OSMesaGetProcAddress.restype = ctypes.c_void_p
+        lib.OSMesaGetProcAddress.argtypes = [ctypes.c_char_p]
+        lib.OSMesaDestroyContext.argtypes = [ctypes.c_void_p]
+        # OSMESA_FORMAT=RGBA, OSMESA_DEPTH_BITS=0, core profile 4.5 (osmesa.h constants).
+        attribs = [0x22, 0x1908, 0x30, 0, 0x33, 0x34, 0x36, 4, 0x37, 5, 0]
+        self._ctx = lib.OSMesaCreateContextAttribs((ctypes.c_int * len(attribs))(*attribs), None)
+        if not self._ctx:
+            raise RuntimeError("OSMesaCreateContextAttribs returned no context (core 4.5 unsupported?)")
+        self._buffer = (ctypes.c_ubyte * 4)()
+        if not lib.OSMesaMakeCurrent(self._ctx, self._buffer, 0x1401, 1, 1):  # GL_UNSIGNED_BYTE
+            raise RuntimeError("OSMesaMakeCurrent failed")
+        self._lib = lib
+
+    def load_opengl_function(self, name):
+        return self._lib.OSMesaGetProcAddress(name.encode()) or 0
+
+    def release(self):
+        if self._ctx:
+            self._lib.OSMesaDestroyContext(self._ctx)
+            self._ctx = None
+
+
+def _osmesa(library=None):
+    library = library or ctypes.util.find_library("OSMesa")
+    if not library:
+        raise RuntimeError("libOSMesa not found (Debian/Ubuntu package libosmesa6)")
+    loader = _OSMesaLoader(library)
+    # moderngl.init_context() minus its default-framebuffer probing, which OSMesa compute does not need.
+    ctx = moderngl.Context.__new__(moderngl.Context)
+    ctx.mglo, ctx.version_code = moderngl.mgl.create_context(context=loader)
+    ctx._info, ctx._extensions, ctx.extra, ctx._gc_mode = None, None, None, None
+    ctx._objects, ctx._screen, ctx.fbo = deque(), None, None
+    ctx._greenflux_loader = loader  # keep the OSMesa context alive with the moderngl one
+    return ctx
+
+
+BACKENDS = {"egl": _egl, "osmesa": _osmesa}
+
+
+def _check(ctx, backend):
+    if ctx.version_code < REQUIRED_GL:
+        raise RuntimeError(f"OpenGL {ctx.version_code / 100:.1f} < 4.3 (compute shaders)")
+    missing = [e for e in REQUIRED_EXTENSIONS if e not in ctx.extensions]
+    if missing:
+        raise RuntimeError(f"missing {', '.join(missing)} on {ctx.info.get('GL_RENDERER', '?')}")
+    return ctx
+
+
+def create_context(backend: str | None = None, **options) -> moderngl.Context:
+    """A new standalone context; ``backend`` None tries EGL then OSMesa. ``options`` go to the backend
+    (``libegl=`` path for EGL, ``library=`` path for OSMesa)."""
+    backend = backend or os.environ.get("GREENFLUX_GL_BACKEND") or None
+    names = [backend] if backend else ["egl", "osmesa"]
+    failures = []
+    for name in names:
+        if name not in BACKENDS:
+            raise GLContextError(f"unknown GL backend {name!r}: choose one of {', '.join(BACKENDS)}")
+        try:
+            ctx = BACKENDS[name](**options) if backend else BACKENDS[name]()
+            return _check(ctx, name)
+        except Exception as exc:  # each backend fails in its own way; all are reported together
+            failures.append(f"{name}: {exc}")
+    raise GLContextError(
+        "no usable headless OpenGL 4.3 context with 64-bit shader integers. Tried "
+        + "; ".join(failures)
+        + ". Install Mesa's EGL (libegl1 + libgl1-mesa-dri) or OSMesa (libosmesa6), or a GPU driver with EGL.")
+
+
+def get_context(backend: str | None = None) -> moderngl.Context:
+    """The shared context for this process (created on first use), per backend choice."""
+    key = (backend or os.environ.get("GREENFLUX_GL_BACKEND") or "auto",)
+    if key not in _cache:
+        _cache[key] = create_context(backend)
+    return _cache[key]
+
+
+def describe(ctx: moderngl.Context) -> str:
+    """One line naming the device, e.g. for benchmark output."""
+    info = ctx.info
+    return f"{info.get('GL_RENDERER', '?')} | {info.get('GL_VERSION', '?')} | {info.get('GL_VENDOR', '?')}"

@@ -1,0 +1,161 @@
+"""Turn a core scene into the flat arrays the trace shader reads (see shaders/*.glsl for layouts).
+
+Geometry is recentred on the scene's bounding-box centre in float64 before it becomes float32, so
+a greenhouse in projected map coordinates keeps its precision.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..core.bvh import build_bvh
+from ..core.errors import InputError
+from ..core.scene import Scene
+from ..core.spectrum import SpectralGrid
+
+UNITS_PER_PHOTON = 2**32
+NO_FACE_SLOT = 0xFFFFFFFF
+
+
+class PackedGeometry:
+    """Triangles in BVH leaf order, BVH nodes, per-triangle (object, face slot), face slices."""
+
+    def __init__(self, scene: Scene):
+        t0 = time.perf_counter()
+        lo, hi = scene.bounds()
+        self.origin = 0.5 * (lo + hi)
+        self.extent_m = float(np.max(hi - lo)) or 1.0
+        self.bounds = (lo, hi)
+        tris, obj, slot = [], [], []
+        self.face_slices: dict[str, slice] = {}
+        face_count = 0
+        for index, mesh in enumerate(scene.meshes):
+            t = mesh.triangles - self.origin
+            tris.append(t)
+            obj.append(np.full(len(t), index, dtype=np.uint32))
+            if mesh.per_face:
+                slot.append(np.arange(face_count, face_count + len(t), dtype=np.uint32))
+                self.face_slices[mesh.name] = slice(face_count, face_count + len(t))
+                face_count += len(t)
+            else:
+                slot.append(np.full(len(t), NO_FACE_SLOT, dtype=np.uint32))
+        self.face_count = face_count
+        tris = np.concatenate(tris)
+        self.pack_seconds = time.perf_counter() - t0
+        bvh = build_bvh(tris)
+        self.bvh_seconds = bvh.build_seconds
+        self.bvh_depth = bvh.depth()
+        order = bvh.order
+        t = tris[order]
+        packed = np.zeros((len(t), 3, 4), dtype=np.float32)
+        packed[:, 0, :3] = t[:, 0]
+        packed[:, 1, :3] = t[:, 1] - t[:, 0]
+        packed[:, 2, :3] = t[:, 2] - t[:, 0]
+        self.triangles = packed
+        self.tri_info = np.stack([np.concatenate(obj)[order], np.concatenate(slot)[order]], axis=1)
+        self.nodes = pack_nodes(bvh)
+        self.triangle_count = len(t)
+
+    @property
+    def ray_offset_m(self) -> float:
+        """Offset of a scattered ray's origin off the surface: a few float32 ulps of the scene size."""
+        return 2e-6 * self.extent_m
+
+
+def _child_code(bvh, child: int, inner_index: np.ndarray) -> int:
+    if bvh.count[child] > 0:
+        return ~((int(bvh.first[child]) << 3) | (int(bvh.count[child]) - 1))
+    return int(inner_index[child])
+
+
+def pack_nodes(bvh) -> np.ndarray:
+    """Inner nodes as 4 vec4 (left box + left code, right box + right code); root first."""
+    inner = np.flatnonzero(bvh.count == 0)
+    if len(inner) == 0:  # a single leaf: wrap it in a root whose right child is an empty box
+        out = np.zeros((1, 4, 4), dtype=np.float32)
+        out[0, 0, :3], out[0, 1, :3] = bvh.node_min[0], bvh.node_max[0]
+        out[0, 2, :3], out[0, 3, :3] = np.float32(3e38), np.float32(-3e38)
+        codes = np.array([_child_code(bvh, 0, None), ~0], dtype=np.int32)
+        out[0, 0, 3], out[0, 1, 3] = codes.view(np.float32)
+        return out
+    if inner[0] != 0:
+        raise AssertionError("BVH root must be node 0")
+    if int(bvh.first[bvh.count > 0].max(initial=0)) >= 1 << 28 or int(bvh.count.max()) > 8:
+        raise InputError("scene too large for the BVH leaf encoding (2^28 triangles, leaves of <= 8)")
+    inner_index = np.full(len(bvh.count), -1, dtype=np.int64)
+    inner_index[inner] = np.arange(len(inner))
+    left, right = bvh.left[inner], bvh.right[inner]
+    out = np.zeros((len(inner), 4, 4), dtype=np.float32)
+    out[:, 0, :3], out[:, 1, :3] = bvh.node_min[left], bvh.node_max[left]
+    out[:, 2, :3], out[:, 3, :3] = bvh.node_min[right], bvh.node_max[right]
+
+    def codes(children):
+        leaf = bvh.count[children] > 0
+        code = np.where(leaf, ~((bvh.first[children].astype(np.int64) << 3) | (bvh.count[children] - 1)),
+                        inner_index[children])
+        return code.astype(np.int32).view(np.float32)
+
+    out[:, 0, 3], out[:, 1, 3] = codes(left), codes(right)
+    return out
+
+
+class SpectralTables:
+    """Spectral channels of one trace and the per-lamp tables the shader samples from.
+
+    ``strategy``: "grey" (all materials grey: one channel per distinct lamp spectrum, expanded to
+    buckets on the host, exact), "full" or "sampled" (one channel per bucket).
+    """
+
+    def __init__(self, scene: Scene, grid: SpectralGrid, requested: str, bounds):
+        self.grid = grid
+        self.materials = []
+        material_index = {}
+        self.object_material = np.zeros(len(scene.meshes), dtype=np.uint32)
+        for i, mesh in enumerate(scene.meshes):
+            key = id(mesh.material)
+            if key not in material_index:
+                material_index[key] = len(self.materials)
+                self.materials.append(mesh.material)
+            self.object_material[i] = material_index[key]
+        optics = np.stack([m.bucket_optics(grid) for m in self.materials])  # (materials, buckets, 4)
+        self.has_transmission = bool(np.any(optics[:, :, [1, 3]] > 0.0))
+        lamp_w = np.stack([lamp.bucket_power_w(grid, bounds) for lamp in scene.lamps])  # (lamps, buckets)
+        for lamp, row in zip(scene.lamps, lamp_w):
+            if not np.all(np.isfinite(row)):
+                raise InputError(f"lamp {lamp.name!r}: power is not finite")
+        self.lamp_power_w = lamp_w.sum(axis=1)
+        self.total_power_w = float(self.lamp_power_w.sum())
+        if self.total_power_w <= 0.0:
+            raise InputError("the lamps emit no power inside the traced wavelength range "
+                             f"{grid.start_nm:g}-{grid.end_nm:g} nm")
+        shape = lamp_w / np.where(self.lamp_power_w > 0, self.lamp_power_w, 1.0)[:, None]
+        cdf = np.cumsum(self.lamp_power_w) / self.total_power_w
+        cdf[-1] = 1.0
+        self.lamp_cdf = cdf.astype(np.float32)
+        grey = all(m.is_grey(grid) for m in self.materials)
+        self.strategy = "grey" if requested == "auto" and grey else ("full" if requested == "auto" else requested)
+        if self.strategy == "grey":
+            groups, self.lamp_group = np.unique(np.round(shape, 15), axis=0, return_inverse=True)
+            self.lamp_group = self.lamp_group.reshape(-1).astype(np.int32)
+            self.channel_shape = np.stack([shape[self.lamp_group == g][0] for g in range(len(groups))])
+            self.optics = np.repeat(optics[:, :1, :], len(groups), axis=1)
+        else:
+            self.lamp_group = np.zeros(len(scene.lamps), dtype=np.int32)
+            self.channel_shape = np.eye(grid.n_buckets)
+            self.optics = optics
+        self.n_channels = self.channel_shape.shape[0]
+        # Full: each photon starts with its lamp's spectrum in integer units (rounded once, here).
+        self.lamp_units = np.rint(shape * UNITS_PER_PHOTON).astype(np.uint64)
+        channel_cdf = np.cumsum(shape, axis=1)
+        channel_cdf /= np.where(channel_cdf[:, -1:] > 0, channel_cdf[:, -1:], 1.0)
+        channel_cdf[:, -1] = 1.0
+        self.channel_cdf = channel_cdf.astype(np.float32)
+
+    def emitted_units(self, lamp_counts: np.ndarray) -> np.ndarray:
+        """Units emitted per channel by ``lamp_counts`` photons of each lamp (grey and full)."""
+        counts = lamp_counts.astype(np.float64)
+        if self.strategy == "grey":
+            return np.bincount(self.lamp_group, weights=counts, minlength=self.n_channels) * UNITS_PER_PHOTON
+        return counts @ self.lamp_units.astype(np.float64)

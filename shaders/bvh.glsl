@@ -1,0 +1,83 @@
+// Closest-hit traversal of a binary BVH whose nodes store both children's boxes (one fetch tests
+// two boxes). Node i = 4 vec4: (left min, left code), (left max, right code), (right min, -),
+// (right max, -). Code >= 0: inner node index; code < 0: leaf, ~code = first << 3 | (count - 1).
+// Triangles: 3 vec4 each (v0, e1 = v1 - v0, e2 = v2 - v0), in leaf order.
+
+#ifndef STACK_SIZE
+#define STACK_SIZE 64
+#endif
+
+layout(std430, binding = 0) readonly buffer BvhNodes { vec4 bvh_nodes[]; };
+layout(std430, binding = 1) readonly buffer Triangles { vec4 triangles[]; };
+
+struct Hit { float t; int tri; };
+
+// Möller & Trumbore (1997); barycentric bounds widened by BARY_EPS so shared edges have no cracks.
+#define BARY_EPS 1e-7
+void intersect_leaf(int code, vec3 o, vec3 d, int skip_tri, inout Hit hit) {
+    int c = ~code;
+    int first = c >> 3;
+    int last = first + (c & 7);
+    for (int t = first; t <= last; ++t) {
+        vec3 v0 = triangles[3 * t].xyz, e1 = triangles[3 * t + 1].xyz, e2 = triangles[3 * t + 2].xyz;
+        vec3 p = cross(d, e2);
+        float det = dot(e1, p);
+        if (abs(det) < 1e-30) continue;
+        float inv_det = 1.0 / det;
+        vec3 s = o - v0;
+        float u = dot(s, p) * inv_det;
+        vec3 q = cross(s, e1);
+        float v = dot(d, q) * inv_det;
+        float tt = dot(e2, q) * inv_det;
+        if (u >= -BARY_EPS && v >= -BARY_EPS && u + v <= 1.0 + BARY_EPS && tt > 0.0 && tt < hit.t && t != skip_tri) {
+            hit.t = tt;
+            hit.tri = t;
+        }
+    }
+}
+
+bool slab(vec3 bmin, vec3 bmax, vec3 o, vec3 inv_d, float t_max, out float t_near) {
+    vec3 t0 = (bmin - o) * inv_d;
+    vec3 t1 = (bmax - o) * inv_d;
+    vec3 lo = min(t0, t1), hi = max(t0, t1);
+    t_near = max(max(lo.x, lo.y), max(lo.z, 0.0));
+    return t_near <= min(min(hi.x, hi.y), min(hi.z, t_max));
+}
+
+Hit trace_closest(vec3 o, vec3 d, int skip_tri) {
+    Hit hit; hit.t = 3.0e38; hit.tri = -1;
+    // Avoid 0 * inf = NaN in the slab test for axis-parallel rays.
+    vec3 safe_d = mix(d, vec3(1e-30), lessThan(abs(d), vec3(1e-30)));
+    vec3 inv_d = 1.0 / safe_d;
+    int stack[STACK_SIZE];
+    int sp = 0;
+    int node = 0;
+    while (true) {
+        vec4 a = bvh_nodes[4 * node], b = bvh_nodes[4 * node + 1];
+        vec4 c = bvh_nodes[4 * node + 2], e = bvh_nodes[4 * node + 3];
+        int left = floatBitsToInt(a.w), right = floatBitsToInt(b.w);
+        float tl, tr;
+        bool hl = slab(a.xyz, b.xyz, o, inv_d, hit.t, tl);
+        bool hr = slab(c.xyz, e.xyz, o, inv_d, hit.t, tr);
+        if (hl && left < 0) { intersect_leaf(left, o, d, skip_tri, hit); hl = false; }
+        if (hr && right < 0) {
+            intersect_leaf(right, o, d, skip_tri, hit);
+            hr = false;
+            hl = hl && tl <= hit.t;
+        }
+        if (hl && hr) {
+            int near = tl <= tr ? left : right;
+            int far = tl <= tr ? right : left;
+            stack[sp++] = far;  // STACK_SIZE is set from the tree depth
+            node = near;
+        } else if (hl) {
+            node = left;
+        } else if (hr) {
+            node = right;
+        } else {
+            if (sp == 0) break;
+            node = stack[--sp];
+        }
+    }
+    return hit;
+}

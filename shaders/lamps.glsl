@@ -1,0 +1,90 @@
+// Photon emission. Lamp l = 4 vec4: (origin, kind), (axis, p0), (u, p1), (v, group), with kinds
+// as in core/lamps.py. Spot: p0 = cos outer angle, p1 = cos inner angle (soft edge starts).
+// Sun and rect: origin = corner, u and v = edge vectors. Disc: origin = centre, u and v = radius
+// vectors. Point: isotropic.
+
+#define LAMP_POINT 0
+#define LAMP_SPOT 1
+#define LAMP_SUN 2
+#define LAMP_RECT 3
+#define LAMP_DISC 4
+
+#ifndef HAS_SOFT_SPOT
+#define HAS_SOFT_SPOT 1
+#endif
+
+layout(std430, binding = 4) readonly buffer Lamps { vec4 lamps[]; };
+// Cumulative selection probability per lamp (proportional to power), last entry 1.
+layout(std430, binding = 5) readonly buffer LampCdf { float lamp_cdf[]; };
+
+const float TWO_PI = 6.283185307179586;
+
+uint pick_lamp(float u) {
+    uint lo = 0u, hi = uint(N_LAMPS) - 1u;
+    while (lo < hi) {  // first lamp whose cdf exceeds u
+        uint mid = (lo + hi) >> 1u;
+        if (lamp_cdf[mid] > u) hi = mid; else lo = mid + 1u;
+    }
+    return lo;
+}
+
+// Cosine-weighted direction about unit n (Malley's method).
+vec3 cosine_direction(vec3 n, float u1, float u2) {
+    float r = sqrt(u1), phi = TWO_PI * u2;
+    float sign_ = n.z >= 0.0 ? 1.0 : -1.0;  // Duff et al. (2017) orthonormal basis
+    float a = -1.0 / (sign_ + n.z), b = n.x * n.y * a;
+    vec3 t = vec3(1.0 + sign_ * n.x * n.x * a, sign_ * b, -sign_ * n.x);
+    vec3 s = vec3(b, sign_ + n.y * n.y * a, -n.y);
+    return normalize(t * (r * cos(phi)) + s * (r * sin(phi)) + n * sqrt(max(0.0, 1.0 - u1)));
+}
+
+void emit_photon(uint l, inout Rng rng, out vec3 origin, out vec3 dir) {
+    vec4 p0 = lamps[4u * l], p1 = lamps[4u * l + 1u], p2 = lamps[4u * l + 2u], p3 = lamps[4u * l + 3u];
+    int kind = int(p0.w);
+    origin = p0.xyz;
+    dir = p1.xyz;
+#if HAS_POINT
+    if (kind == LAMP_POINT) {
+        float z = 1.0 - 2.0 * rng_float(rng), phi = TWO_PI * rng_float(rng);
+        float r = sqrt(max(0.0, 1.0 - z * z));
+        dir = vec3(r * cos(phi), r * sin(phi), z);
+    }
+#endif
+#if HAS_SPOT
+    if (kind == LAMP_SPOT) {
+        // Uniform in solid angle inside the cone; soft edge by rejection against the smoothstep profile.
+        float cos_t;
+        for (int tries = 0; tries < 64; ++tries) {
+            cos_t = mix(1.0, p1.w, rng_float(rng));
+#if HAS_SOFT_SPOT
+            if (cos_t >= p2.w || rng_float(rng) < smoothstep(p1.w, p2.w, cos_t)) break;
+#else
+            break;
+#endif
+        }
+        float sin_t = sqrt(max(0.0, 1.0 - cos_t * cos_t)), phi = TWO_PI * rng_float(rng);
+        dir = normalize(p2.xyz * (sin_t * cos(phi)) + p3.xyz * (sin_t * sin(phi)) + p1.xyz * cos_t);
+    }
+#endif
+#if HAS_SUN || HAS_RECT
+    if (kind == LAMP_SUN || kind == LAMP_RECT) {
+        origin = p0.xyz + p2.xyz * rng_float(rng) + p3.xyz * rng_float(rng);
+    }
+#endif
+#if HAS_DISC
+    if (kind == LAMP_DISC) {
+        // Shirley & Chiu (1997) concentric map of the square onto the disc.
+        float a = 2.0 * rng_float(rng) - 1.0, b = 2.0 * rng_float(rng) - 1.0;
+        float r, phi;
+        if (a == 0.0 && b == 0.0) { r = 0.0; phi = 0.0; }
+        else if (abs(a) > abs(b)) { r = a; phi = (TWO_PI / 8.0) * (b / a); }
+        else { r = b; phi = TWO_PI / 4.0 - (TWO_PI / 8.0) * (a / b); }
+        origin = p0.xyz + p2.xyz * (r * cos(phi)) + p3.xyz * (r * sin(phi));
+    }
+#endif
+#if HAS_RECT || HAS_DISC
+    if (kind == LAMP_RECT || kind == LAMP_DISC) {
+        dir = cosine_direction(p1.xyz, rng_float(rng), rng_float(rng));
+    }
+#endif
+}

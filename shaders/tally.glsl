@@ -1,0 +1,40 @@
+// Exact, order-independent tallies: 64-bit unsigned fixed-point sums built from 32-bit atomics
+// (low word with carry into the high word). Integer addition commutes, so a given seed gives
+// bit-identical sums whatever order the invocations run in. Power is counted in units of
+// 2^-32 of one photon's initial power.
+
+#ifndef N_CHANNELS
+#define N_CHANNELS 1
+#endif
+#ifndef N_LAMPS
+#define N_LAMPS 1
+#endif
+
+// Ledger categories, each N_CHANNELS slots; then one photon count per lamp; then ray segments.
+#define LEDGER_ESCAPED 0
+#define LEDGER_CUT_DEPTH 1
+#define LEDGER_CUT_POWER 2
+#define LEDGER_ROULETTE_LOST 3
+#define LEDGER_ROULETTE_GAIN 4
+#define LEDGER_REWEIGHT_LOST 5
+#define LEDGER_REWEIGHT_GAIN 6
+#define LEDGER_EMITTED 7  // tallied only when the photon's bucket is sampled
+#define LEDGER_CATEGORIES 8
+#define LEDGER_LAMP_COUNT (LEDGER_CATEGORIES * N_CHANNELS)
+#define LEDGER_SEGMENTS (LEDGER_LAMP_COUNT + N_LAMPS)
+
+layout(std430, binding = 7) buffer ObjectTally { uint object_tally[]; };
+layout(std430, binding = 8) buffer FaceTally { uint face_tally[]; };
+layout(std430, binding = 9) buffer LedgerTally { uint ledger_tally[]; };
+
+#define TALLY_ADD(buf, slot, value) {                                   \
+    uint64_t v_ = (value);                                              \
+    if (v_ != 0UL) {                                                    \
+        uint lo_ = uint(v_), hi_ = uint(v_ >> 32u);                     \
+        uint old_ = atomicAdd(buf[2u * uint(slot)], lo_);               \
+        if (old_ + lo_ < old_) hi_ += 1u;                               \
+        if (hi_ != 0u) atomicAdd(buf[2u * uint(slot) + 1u], hi_);       \
+    }                                                                   \
+}
+
+#define LEDGER_ADD(category, channel, value) TALLY_ADD(ledger_tally, (category) * N_CHANNELS + int(channel), value)

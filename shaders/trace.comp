@@ -1,0 +1,144 @@
+#version 430
+// Forward photon tracing (GPUFlux light model, paper section 2.1): photons leave the lamps,
+// deposit absorbed power at every surface they meet (expected-value absorption) and scatter
+// diffusely, until they escape, are cut by depth, by minimum power, or by Russian roulette.
+#extension GL_ARB_gpu_shader_int64 : require
+
+#ifndef WORKGROUP_SIZE
+#define WORKGROUP_SIZE 64
+#endif
+// Spectral strategy: SPECTRAL_FULL = each photon carries all N_CHANNELS buckets; otherwise one
+// channel per photon: the sampled bucket (SPECTRAL_SAMPLED) or the lamp's spectrum group (grey scenes).
+#ifndef SPECTRAL_FULL
+#define SPECTRAL_FULL 0
+#endif
+#ifndef SPECTRAL_SAMPLED
+#define SPECTRAL_SAMPLED 0
+#endif
+#ifndef HAS_TRANSMISSION
+#define HAS_TRANSMISSION 1
+#endif
+#ifndef HAS_FACE_TALLY
+#define HAS_FACE_TALLY 1
+#endif
+#ifndef USE_ROULETTE
+#define USE_ROULETTE 0
+#endif
+#ifndef USE_MIN_POWER
+#define USE_MIN_POWER 0
+#endif
+#ifndef HAS_POINT
+#define HAS_POINT 1
+#endif
+#ifndef HAS_SPOT
+#define HAS_SPOT 1
+#endif
+#ifndef HAS_SUN
+#define HAS_SUN 1
+#endif
+#ifndef HAS_RECT
+#define HAS_RECT 1
+#endif
+#ifndef HAS_DISC
+#define HAS_DISC 1
+#endif
+
+#include "rng.glsl"
+#include "tally.glsl"
+#include "bvh.glsl"
+#include "lamps.glsl"
+layout(local_size_x = WORKGROUP_SIZE) in;
+
+uniform uint u_photons;        // photons in this dispatch
+uniform uint u_first_lo;       // global index of this dispatch's first photon (64-bit)
+uniform uint u_first_hi;
+uniform uint u_seed_lo;
+uniform uint u_seed_hi;
+uniform int u_max_depth;       // surface interactions per photon
+uniform float u_ray_offset;    // m, origin offset off a surface after scattering
+uniform float u_min_power;     // fraction of initial power below which a photon is cut (USE_MIN_POWER)
+uniform float u_roulette;      // fraction of initial power below which roulette plays (USE_ROULETTE)
+
+const float UNIT = 4294967296.0;  // fixed-point units per photon power
+
+// Stochastic rounding keeps small deposits unbiased; the result never exceeds what is left.
+uint64_t portion(uint64_t remaining, float fraction, inout Rng rng) {
+    uint64_t q = uint64_t(max(0.0, float(remaining) * fraction + rng_float(rng)));
+    return min(q, remaining);
+}
+
+#include "surface.glsl"
+
+
+void main() {
+    uint k = gl_GlobalInvocationID.x;
+    if (k >= u_photons) return;
+    uint64_t photon = ((uint64_t(u_first_hi) << 32u) | uint64_t(u_first_lo)) + uint64_t(k);
+    Rng rng = rng_for_photon((uint64_t(u_seed_hi) << 32u) | uint64_t(u_seed_lo), photon);
+
+    uint lamp = pick_lamp(rng_float(rng));
+    TALLY_ADD(ledger_tally, LEDGER_LAMP_COUNT + int(lamp), 1UL);
+    vec3 o, d;
+    emit_photon(lamp, rng, o, d);
+
+#if SPECTRAL_FULL
+    uint64_t power[N_CHANNELS];
+    for (int c = 0; c < N_CHANNELS; ++c) power[c] = lamp_units[uint(c) + uint(N_CHANNELS) * lamp];
+#else
+    uint64_t power = 4294967296UL;
+#if SPECTRAL_SAMPLED
+    uint channel = pick_channel(lamp, rng_float(rng));
+    LEDGER_ADD(LEDGER_EMITTED, channel, power);
+#else
+    uint channel = uint(floatBitsToInt(lamps[4u * lamp + 3u].w));
+#endif
+#endif
+
+    uint segments = 0u;
+    int skip_tri = -1;
+    for (int depth = 0; ; ++depth) {
+        Hit hit = trace_closest(o, d, skip_tri);
+        segments += 1u;
+        if (hit.tri < 0) {
+#if SPECTRAL_FULL
+            for (int c = 0; c < N_CHANNELS; ++c) LEDGER_ADD(LEDGER_ESCAPED, c, power[c]);
+#else
+            LEDGER_ADD(LEDGER_ESCAPED, channel, power);
+#endif
+            break;
+        }
+        vec3 p = o + d * hit.t;
+        vec3 e1 = triangles[3 * hit.tri + 1].xyz, e2 = triangles[3 * hit.tri + 2].xyz;
+        vec3 n = normalize(cross(e1, e2));
+        bool front = dot(d, n) < 0.0;
+        vec3 n_in = front ? n : -n;  // normal on the side the photon came from
+        uvec2 info = tri_info[hit.tri];
+        uint material = object_material[info.x];
+        bool reflect_;
+#if SPECTRAL_FULL
+        if (!interact_full(power, material, front, info, rng, reflect_)) break;
+#else
+        if (!interact_single(power, channel, material, front, info, rng, reflect_)) break;
+#endif
+        if (depth + 1 >= u_max_depth) {
+#if SPECTRAL_FULL
+            for (int c = 0; c < N_CHANNELS; ++c) LEDGER_ADD(LEDGER_CUT_DEPTH, c, power[c]);
+#else
+            LEDGER_ADD(LEDGER_CUT_DEPTH, channel, power);
+#endif
+            break;
+        }
+#if USE_MIN_POWER || USE_ROULETTE
+#if SPECTRAL_FULL
+        if (!survive_full(power, rng)) break;
+#else
+        if (!survive_single(power, channel, rng)) break;
+#endif
+#endif
+        vec3 n_out = reflect_ ? n_in : -n_in;
+        d = cosine_direction(n_out, rng_float(rng), rng_float(rng));
+        o = p + n_out * u_ray_offset;
+        skip_tri = hit.tri;
+    }
+    TALLY_ADD(ledger_tally, LEDGER_SEGMENTS, uint64_t(segments));
+}
