@@ -34,6 +34,38 @@ def _half_area(lo, hi):
     return d[0] * d[1] + d[1] * d[2] + d[2] * d[0]
 
 
+def _sweep(ufunc, bins, step):
+    """Running ``ufunc`` over axis 1 of (3, bins, nodes), forward or backward. A loop over the
+    few bins, each step a vector over all nodes, beats ``ufunc.accumulate`` on a middle axis."""
+    out = bins.copy()
+    order = range(1, out.shape[1]) if step > 0 else range(out.shape[1] - 2, -1, -1)
+    for i in order:
+        ufunc(out[:, i - step], out[:, i], out=out[:, i])
+    return out
+
+
+def _halve(lt, node_of, median, axis, n_left, cent):
+    """Send the first ``n_left`` triangles of each ``median`` node, ordered along its ``axis``
+    (ties by position), to the left: the fallback when binning cannot separate a node."""
+    idx = np.flatnonzero(median[node_of])
+    nodes = node_of[idx]
+    idx = idx[np.lexsort((cent[axis[nodes], idx], nodes))]
+    nodes = node_of[idx]
+    rank = np.arange(idx.size) - np.searchsorted(nodes, nodes)
+    lt[idx] = rank < n_left[nodes]
+
+
+def _morton_order(cent):
+    """Permutation sorting points (3, n) along a 30-bit Morton (Z-order) curve."""
+    ext = np.maximum(cent.max(axis=1, keepdims=True), 1e-30)
+    q = (cent * (1023.0 / ext)).astype(np.uint32)
+    code = np.zeros(cent.shape[1], np.uint32)
+    for bit in range(10):
+        for a in range(3):
+            code |= ((q[a] >> bit) & 1) << (3 * bit + a)
+    return np.argsort(code).astype(np.int32)
+
+
 def _round_down(x):
     f = x.astype(_F32)
     return np.where(f > x, np.nextafter(f, _F32(-np.inf)), f)
@@ -99,31 +131,31 @@ def build_bvh(triangles, max_leaf_size=4, n_bins=N_BINS):
     lo64, hi64 = tri.min(axis=1), tri.max(axis=1)
     # Decisions in float32 relative to the scene's corner; the output boxes come from float64.
     origin = lo64.min(axis=0)
-    lo = np.ascontiguousarray((lo64 - origin).T, dtype=_F32)
-    hi = np.ascontiguousarray((hi64 - origin).T, dtype=_F32)
-    cent = 0.5 * (lo + hi)
+    lo, hi = (lo64 - origin).T.astype(_F32), (hi64 - origin).T.astype(_F32)
+    data = np.concatenate([lo, hi, 0.5 * (lo + hi)])   # rows lo xyz, hi xyz, centroid xyz
+    # Triangles stay in place, each knowing its node; Morton order keeps a node's triangles
+    # close in memory, which the scattered per-bin reductions need to run at memory speed.
+    tri_of = _morton_order(data[6:9])
+    data = data[:, tri_of]
+    node_of = np.zeros(n, np.int32)       # index into the level's active nodes
+    leaf_of = np.zeros(n, np.int32)       # node id of the leaf each triangle ends in
 
     left = np.full(2 * n, -1, np.int32)
     right = np.full(2 * n, -1, np.int32)
     first = np.zeros(2 * n, np.int32)
     count = np.zeros(2 * n, np.int32)
-    order = np.empty(n, np.int32)
-    inner_levels, next_id = [], 1
-    if n <= max_leaf:
-        order[:], count[0] = np.arange(n), n
-    # Active nodes of a level: id, start in order, triangle count; their triangles, node by node.
+    inner_levels, next_id, level = [], 1, 0
+    # Active nodes of a level (more than max_leaf triangles): id, start in order, count.
     act_id, act_first, act_cnt = np.zeros(1, np.int32), np.zeros(1, np.int32), np.array([n], np.int32)
-    tris = np.arange(n, dtype=np.int32) if n > max_leaf else np.zeros(0, np.int32)
-    level = 0
-    while tris.size:
-        n_act, total = act_id.size, tris.size
-        elem = np.repeat(np.arange(n_act, dtype=np.int32), act_cnt)
-        act_seg = (np.cumsum(act_cnt) - act_cnt).astype(np.int32)
-        t_lo, t_hi, t_c = lo[:, tris], hi[:, tris], cent[:, tris]
+    if n <= max_leaf:
+        count[0], act_id = n, act_id[:0]
+    while act_id.size:
+        n_act, total = act_id.size, node_of.size
+        t_lo, t_hi, t_c = data[0:3], data[3:6], data[6:9]
         cmin, cmax = np.full((3, n_act), np.inf, _F32), np.full((3, n_act), -np.inf, _F32)
         for a in range(3):
-            np.minimum.at(cmin[a], elem, t_c[a])
-            np.maximum.at(cmax[a], elem, t_c[a])
+            np.minimum.at(cmin[a], node_of, t_c[a])
+            np.maximum.at(cmax[a], node_of, t_c[a])
         cext = cmax - cmin
         bins = np.empty((3, total), np.int32)
         best_cost = np.full(n_act, np.inf, _F32)
@@ -131,10 +163,10 @@ def build_bvh(triangles, max_leaf_size=4, n_bins=N_BINS):
         cols = np.arange(n_act)
         for a in range(3):
             scale = np.where(cext[a] > 0, n_bins * _F32(1 - 1e-5) / np.maximum(cext[a], _F32(1e-30)), 0)
-            b = ((t_c[a] - cmin[a][elem]) * scale.astype(_F32)[elem]).astype(np.int32)
+            b = ((t_c[a] - cmin[a][node_of]) * scale.astype(_F32)[node_of]).astype(np.int32)
             np.minimum(b, n_bins - 1, out=b)
             bins[a] = b
-            key = b * n_act + elem          # bin-major: the sweep runs over rows of (bins, nodes)
+            key = b * n_act + node_of       # bin-major: the sweep runs over rows of (bins, nodes)
             cnt = np.bincount(key, minlength=n_bins * n_act).reshape(n_bins, n_act)
             blo = np.full((3, n_bins * n_act), np.inf, _F32)
             bhi = np.full((3, n_bins * n_act), -np.inf, _F32)
@@ -142,9 +174,8 @@ def build_bvh(triangles, max_leaf_size=4, n_bins=N_BINS):
                 np.minimum.at(blo[c], key, t_lo[c])
                 np.maximum.at(bhi[c], key, t_hi[c])
             blo, bhi = blo.reshape(3, n_bins, n_act), bhi.reshape(3, n_bins, n_act)
-            pre_lo, pre_hi = np.minimum.accumulate(blo, axis=1), np.maximum.accumulate(bhi, axis=1)
-            suf_lo = np.minimum.accumulate(blo[:, ::-1], axis=1)[:, ::-1]
-            suf_hi = np.maximum.accumulate(bhi[:, ::-1], axis=1)[:, ::-1]
+            pre_lo, pre_hi = _sweep(np.minimum, blo, 1), _sweep(np.maximum, bhi, 1)
+            suf_lo, suf_hi = _sweep(np.minimum, blo, -1), _sweep(np.maximum, bhi, -1)
             # Split after bin j: left = bins 0..j, right = bins j+1..; both must hold triangles.
             nl = np.cumsum(cnt, axis=0, dtype=np.int32)[:-1]
             with np.errstate(invalid="ignore"):
@@ -163,46 +194,41 @@ def build_bvh(triangles, max_leaf_size=4, n_bins=N_BINS):
         median = ~np.isfinite(best_cost) | (level >= MEDIAN_AFTER_LEVEL)
         is_leaf = (act_cnt <= LEAF_CAP) & (median | (act_cnt <= split_cost))
         median &= ~is_leaf
-        best_nl[median] = act_cnt[median] // 2
+        best_nl[median], best_axis[median] = act_cnt[median] // 2, np.argmax(cext[:, median], axis=0)
         best_nl[is_leaf], best_bin[is_leaf] = act_cnt[is_leaf], n_bins
+        lt = np.take(bins.ravel(), best_axis[node_of] * total + np.arange(total, dtype=np.int32))
+        lt = lt <= best_bin[node_of]
         if median.any():
-            pos = np.arange(total, dtype=np.int32) - act_seg[elem]
-            lt = np.where(median[elem], pos < best_nl[elem], bins[best_axis[elem], np.arange(total)] <= best_bin[elem])
-        else:
-            lt = bins[best_axis[elem], np.arange(total)] <= best_bin[elem]
+            _halve(lt, node_of, median, best_axis, best_nl, t_c)
         # Two slots per node: the children of a split node, or the leaf itself and nothing.
         split = np.flatnonzero(~is_leaf)
         split_ids = next_id + 2 * np.arange(split.size, dtype=np.int32)
+        next_id += 2 * split.size
         left[act_id[split]], right[act_id[split]] = split_ids, split_ids + 1
         inner_levels.append(act_id[split])
-        leaves = np.flatnonzero(is_leaf)
-        first[act_id[leaves]], count[act_id[leaves]] = act_first[leaves], act_cnt[leaves]
         slot_cnt = np.stack([best_nl, act_cnt - best_nl], axis=1).ravel()
         slot_first = np.stack([act_first, act_first + best_nl], axis=1).ravel()
-        slot_id = np.full(2 * n_act, -1, np.int32)
+        slot_id = np.zeros(2 * n_act, np.int32)
         slot_id[2 * split], slot_id[2 * split + 1] = split_ids, split_ids + 1
-        slot_big = (slot_cnt > max_leaf) & (slot_id >= 0)
-        small = np.flatnonzero(~slot_big & (slot_id >= 0))
-        first[slot_id[small]], count[slot_id[small]] = slot_first[small], slot_cnt[small]
-        next_id += 2 * split.size
-        slot_seg = (np.cumsum(slot_cnt * slot_big) - slot_cnt * slot_big).astype(np.int32)
-        # Stable partition: rank of each triangle inside its slot, from a running count of lefts.
-        cs = np.cumsum(lt, dtype=np.int32) - lt
-        rank_l = cs - cs[act_seg][elem]
-        if not median.any():
-            pos = np.arange(total, dtype=np.int32) - act_seg[elem]
-        rank = np.where(lt, rank_l, pos - rank_l)
-        slot = 2 * elem + ~lt
-        goes_on = slot_big[slot]
-        stop = ~goes_on
-        order[slot_first[slot[stop]] + rank[stop]] = tris[stop]
-        new = np.empty(int((slot_cnt * slot_big).sum()), np.int32)
-        new[slot_seg[slot[goes_on]] + rank[goes_on]] = tris[goes_on]
-        tris = new
-        nxt = np.flatnonzero(slot_big)
+        slot_id[2 * np.flatnonzero(is_leaf)] = act_id[is_leaf]
+        slot_on = slot_cnt > max_leaf
+        slot_on[2 * np.flatnonzero(is_leaf)] = False
+        done = np.flatnonzero(~slot_on & (slot_cnt > 0))
+        first[slot_id[done]], count[slot_id[done]] = slot_first[done], slot_cnt[done]
+        nxt = np.flatnonzero(slot_on)
+        slot_next = np.full(2 * n_act, -1, np.int32)
+        slot_next[nxt] = np.arange(nxt.size, dtype=np.int32)
+        slot = 2 * node_of + ~lt
+        node_of = slot_next[slot]
+        stop = node_of < 0
+        if stop.any():
+            leaf_of[tri_of[stop]] = slot_id[slot[stop]]
+            keep = ~stop
+            node_of, tri_of, data = node_of[keep], tri_of[keep], data[:, keep]
         act_id, act_first, act_cnt = slot_id[nxt], slot_first[nxt], slot_cnt[nxt]
         level += 1
 
+    order = np.argsort(first[leaf_of], kind="stable").astype(np.int32)
     m = next_id
     left, right, first, count = left[:m], right[:m], first[:m], count[:m]
     node_min, node_max = np.empty((m, 3), _F32), np.empty((m, 3), _F32)

@@ -12,8 +12,10 @@ layout(std430, binding = 1) readonly buffer Triangles { vec4 triangles[]; };
 
 struct Hit { float t; int tri; };
 
-// Möller & Trumbore (1997); barycentric bounds widened by BARY_EPS so shared edges have no cracks.
-#define BARY_EPS 1e-7
+// Möller & Trumbore (1997). Float32 edges rebuilt from (v0, e1, e2) do not meet exactly, so the
+// barycentric bounds are widened by BARY_EPS: at 1e-7 a closed sphere leaked ~1e-7 of segments, at
+// 1e-5 none of 1.2e7 (the overlap only lets the nearer of two faces win at a shared edge).
+#define BARY_EPS 1e-5
 void intersect_leaf(int code, vec3 o, vec3 d, int skip_tri, inout Hit hit) {
     int c = ~code;
     int first = c >> 3;

@@ -1,5 +1,5 @@
 // Random numbers: PCG32 (O'Neill 2014, "PCG: A Family of Simple Fast Space-Efficient Statistically
-// Good Algorithms for Random Number Generation"), one stream per photon (increment = 2g+1) so that
+// Good Algorithms for Random Number Generation"), one stream per photon (state and increment hashed from seed and photon index g) so that
 // photon g's numbers depend only on (seed, g): results do not depend on batch or workgroup layout.
 
 struct Rng { uint64_t state; uint64_t inc; };
@@ -15,12 +15,18 @@ uint rng_next(inout Rng r) {
 // Uniform in [0, 1): 24 random bits, exactly representable.
 float rng_float(inout Rng r) { return float(rng_next(r) >> 8u) * (1.0 / 16777216.0); }
 
+// SplitMix64 finaliser (Steele, Lea & Flood 2014): decorrelates neighbouring photon indices.
+uint64_t splitmix64(uint64_t x) {
+    uint64_t z = x + 0x9E3779B97F4A7C15UL;
+    z = (z ^ (z >> 30u)) * 0xBF58476D1CE4E5B9UL;
+    z = (z ^ (z >> 27u)) * 0x94D049BB133111EBUL;
+    return z ^ (z >> 31u);
+}
+
 Rng rng_for_photon(uint64_t seed, uint64_t photon) {
     Rng r;
-    r.state = 0UL;
-    r.inc = (photon << 1u) | 1UL;
-    rng_next(r);
-    r.state += seed ^ (photon * 0x9E3779B97F4A7C15UL);
+    r.state = splitmix64(seed ^ splitmix64(photon));
+    r.inc = (splitmix64(photon ^ 0xD1B54A32D192ED03UL) << 1u) | 1UL;
     rng_next(r);
     return r;
 }

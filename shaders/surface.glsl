@@ -79,8 +79,8 @@ bool interact_full(inout uint64_t power[N_CHANNELS], uint material, bool front, 
             float share = s > 0.0 ? (reflect_ ? rt.x : rt.y) / s : 0.0;
             uint64_t before = power[c];
             uint64_t after = uint64_t(max(0.0, float(before) * (share / chosen) + rng_float(rng)));
-            if (after > before) LEDGER_ADD(LEDGER_REWEIGHT_GAIN, c, after - before);
-            else LEDGER_ADD(LEDGER_REWEIGHT_LOST, c, before - after);
+            if (after > before) { LEDGER_ADD(LEDGER_REWEIGHT_GAIN, c, after - before); }
+            else { LEDGER_ADD(LEDGER_REWEIGHT_LOST, c, before - after); }
             power[c] = after;
             alive = alive || after != 0UL;
         }
@@ -124,8 +124,8 @@ bool survive_full(inout uint64_t power[N_CHANNELS], inout Rng rng) {
         for (int c = 0; c < N_CHANNELS; ++c) {
             if (lives) {
                 uint64_t raised = uint64_t(float(power[c]) * scale + rng_float(rng));
-                if (raised > power[c]) LEDGER_ADD(LEDGER_ROULETTE_GAIN, c, raised - power[c]);
-                else LEDGER_ADD(LEDGER_ROULETTE_LOST, c, power[c] - raised);
+                if (raised > power[c]) { LEDGER_ADD(LEDGER_ROULETTE_GAIN, c, raised - power[c]); }
+                else { LEDGER_ADD(LEDGER_ROULETTE_LOST, c, power[c] - raised); }
                 power[c] = raised;
             } else {
                 LEDGER_ADD(LEDGER_ROULETTE_LOST, c, power[c]);

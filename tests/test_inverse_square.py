@@ -1,0 +1,85 @@
+"""Inverse-square cosine law: a point and a spot lamp over a large black plane.
+
+Each face of a black plane absorbs exactly I · Ω, where Ω is the solid angle it subtends at the
+lamp (the exact integral of I cos θ / r² over its area; Van Oosterom & Strackee 1983). Every face
+tested must lie within 3 standard errors; over all faces, the z-scores must also be standard
+normal (chi-square within its 0.1 %-99.9 % range, no |z| beyond the Bonferroni bound).
+"""
+
+import numpy as np
+import pytest
+from scipy import stats
+
+import greenflux as gf
+from greenflux.core.geometry import triangle_midpoint_rule, triangle_solid_angle_sr
+from greenflux.scenes.primitives import grid_plane
+
+BATCHES = 32
+
+
+def black_plane_scene(lamp):
+    scene = gf.Scene()
+    v, f = grid_plane(8.0, 8.0, 8, 8)
+    scene.add_mesh("plane", v, f, gf.Material("black", reflectance=0.0), per_face=True)
+    scene.add_lamp(lamp)
+    return scene, v[f]
+
+
+def check_faces(absorbed, stderr, truth, tested):
+    z = (absorbed - truth) / stderr
+    assert np.all(np.abs(z[tested]) < 3.0), f"faces beyond 3σ: {np.round(z[tested], 2)}"
+    n = len(z)
+    assert np.abs(z).max() < stats.norm.isf(0.001 / (2 * n))
+    chi2 = float(np.sum(z * z))
+    assert stats.chi2.ppf(0.001, n) < chi2 < stats.chi2.ppf(0.999, n), chi2
+
+
+def test_point_lamp_over_black_plane(gl):
+    lamp = gf.PointLamp((0.3, -0.2, 2.0), power=500.0)
+    scene, tris = black_plane_scene(lamp)
+    res = gf.trace(scene, photons=400_000, seed=11, batches=BATCHES)
+    intensity_w_sr = 500.0 / (4 * np.pi)
+    truth = intensity_w_sr * triangle_solid_angle_sr(tris, lamp.position)
+    tested = np.arange(0, len(tris), 9)  # a spread of faces, near and far
+    check_faces(res.total("plane", per_face=True), res.total_stderr("plane", per_face=True), truth, tested)
+    assert res.ledger["absorbed"] == pytest.approx(truth.sum(), abs=4 * res.ledger_stderr["absorbed"])
+
+
+def test_spot_lamp_over_black_plane(gl):
+    lamp = gf.SpotLamp((0.0, 0.0, 3.0), (0.0, 0.0, -1.0), half_angle=40.0, power=800.0)
+    scene, tris = black_plane_scene(lamp)
+    res = gf.trace(scene, photons=400_000, seed=12, batches=BATCHES)
+    cos_to_vertices = (3.0 / np.linalg.norm(tris - lamp.position, axis=2))  # cos θ of each vertex
+    inside = np.all(cos_to_vertices >= lamp.cos_outer, axis=1)  # convex cone: whole face inside
+    outside = np.all(cos_to_vertices < lamp.cos_outer, axis=1) & (np.linalg.norm(tris.mean(1)[:, :2], axis=1) > 3.5)
+    assert inside.sum() >= 20 and outside.sum() >= 20
+    intensity_w_sr = 800.0 / (2 * np.pi * (1 - lamp.cos_outer))
+    truth = intensity_w_sr * triangle_solid_angle_sr(tris, lamp.position)
+    got, err = res.total("plane", per_face=True), res.total_stderr("plane", per_face=True)
+    check_faces(got[inside], err[inside], truth[inside], np.arange(0, inside.sum(), 3))
+    assert np.all(got[outside] == 0.0)
+    # The whole cone lands on the plane (40° at 3 m reaches 2.5 m < 4 m): nothing escapes.
+    assert res.ledger["escaped"] == 0.0 and res.ledger["absorbed"] == pytest.approx(800.0, rel=1e-12)
+
+
+def test_soft_edge_spot_profile(gl):
+    """Soft edge: full intensity inside half_angle - soft_edge, smoothstep to zero at half_angle."""
+    lamp = gf.SpotLamp((0.0, 0.0, 2.0), (0.0, 0.0, -1.0), half_angle=50.0, soft_edge=30.0, power=300.0)
+    scene, tris = black_plane_scene(lamp)
+    res = gf.trace(scene, photons=400_000, seed=13, batches=BATCHES)
+    grid = gf.SpectralGrid()
+    # Integrate the profile over each face with a 1600-point centroid rule (relative error ~1e-4,
+    # far below the ~1 % Monte Carlo error per face at these photon counts).
+    a, b = triangle_midpoint_rule(40).T
+    truth = np.empty(len(tris))
+    for i, t in enumerate(tris):
+        p = t[0] + np.outer(a, t[1] - t[0]) + np.outer(b, t[2] - t[0])
+        r = p - lamp.position
+        dist = np.linalg.norm(r, axis=1)
+        theta = np.arccos(-r[:, 2] / dist)
+        irradiance = lamp.intensity_w_sr(theta, grid) * (2.0 / dist) / dist**2
+        truth[i] = irradiance.mean() * 0.5 * np.linalg.norm(np.cross(t[1] - t[0], t[2] - t[0]))
+    lit = truth > 1e-2 * truth.max()  # faces with enough photons per batch for normal z-scores
+    got, err = res.total("plane", per_face=True), res.total_stderr("plane", per_face=True)
+    check_faces(got[lit], err[lit], truth[lit], np.arange(0, lit.sum(), 3))
+    assert res.ledger["absorbed"] == pytest.approx(300.0, rel=1e-12)
