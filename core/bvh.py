@@ -35,12 +35,12 @@ def _half_area(lo, hi):
 
 
 def _sweep(ufunc, bins, step):
-    """Running ``ufunc`` over axis 1 of (3, bins, nodes), forward or backward. A loop over the
-    few bins, each step a vector over all nodes, beats ``ufunc.accumulate`` on a middle axis."""
+    """Running ``ufunc`` over the last axis (the bins), forward or backward. A loop over the
+    few bins, each step a vector over all nodes, beats ``ufunc.accumulate`` on small rows."""
     out = bins.copy()
-    order = range(1, out.shape[1]) if step > 0 else range(out.shape[1] - 2, -1, -1)
+    order = range(1, out.shape[-1]) if step > 0 else range(out.shape[-1] - 2, -1, -1)
     for i in order:
-        ufunc(out[:, i - step], out[:, i], out=out[:, i])
+        ufunc(out[..., i - step], out[..., i], out=out[..., i])
     return out
 
 
@@ -136,7 +136,7 @@ def build_bvh(triangles, max_leaf_size=4, n_bins=N_BINS):
     # Triangles stay in place, each knowing its node; Morton order keeps a node's triangles
     # close in memory, which the scattered per-bin reductions need to run at memory speed.
     tri_of = _morton_order(data[6:9])
-    data = data[:, tri_of]
+    data = np.take(data, tri_of, axis=1)
     node_of = np.zeros(n, np.int32)       # index into the level's active nodes
     leaf_of = np.zeros(n, np.int32)       # node id of the leaf each triangle ends in
 
@@ -166,29 +166,30 @@ def build_bvh(triangles, max_leaf_size=4, n_bins=N_BINS):
             b = ((t_c[a] - cmin[a][node_of]) * scale.astype(_F32)[node_of]).astype(np.int32)
             np.minimum(b, n_bins - 1, out=b)
             bins[a] = b
-            key = b * n_act + node_of       # bin-major: the sweep runs over rows of (bins, nodes)
-            cnt = np.bincount(key, minlength=n_bins * n_act).reshape(n_bins, n_act)
+            # Node-major bins: a node's 16 counters share cache lines, so the scatter stays local.
+            key = node_of.astype(np.intp) * n_bins + b
+            cnt = np.bincount(key, minlength=n_bins * n_act).reshape(n_act, n_bins)
             blo = np.full((3, n_bins * n_act), np.inf, _F32)
             bhi = np.full((3, n_bins * n_act), -np.inf, _F32)
             for c in range(3):
                 np.minimum.at(blo[c], key, t_lo[c])
                 np.maximum.at(bhi[c], key, t_hi[c])
-            blo, bhi = blo.reshape(3, n_bins, n_act), bhi.reshape(3, n_bins, n_act)
+            blo, bhi = blo.reshape(3, n_act, n_bins), bhi.reshape(3, n_act, n_bins)
             pre_lo, pre_hi = _sweep(np.minimum, blo, 1), _sweep(np.maximum, bhi, 1)
             suf_lo, suf_hi = _sweep(np.minimum, blo, -1), _sweep(np.maximum, bhi, -1)
             # Split after bin j: left = bins 0..j, right = bins j+1..; both must hold triangles.
-            nl = np.cumsum(cnt, axis=0, dtype=np.int32)[:-1]
+            nl = _sweep(np.add, cnt, 1)[:, :-1]
             with np.errstate(invalid="ignore"):
-                cost = (_half_area(pre_lo[:, :-1], pre_hi[:, :-1]) * nl
-                        + _half_area(suf_lo[:, 1:], suf_hi[:, 1:]) * (act_cnt - nl))
-            cost[(nl == 0) | (nl == act_cnt)] = np.inf
-            j = np.argmin(cost, axis=0)
-            node_cost = cost[j, cols]
+                cost = (_half_area(pre_lo[..., :-1], pre_hi[..., :-1]) * nl
+                        + _half_area(suf_lo[..., 1:], suf_hi[..., 1:]) * (act_cnt[:, None] - nl))
+            cost[(nl == 0) | (nl == act_cnt[:, None])] = np.inf
+            j = np.argmin(cost, axis=1)
+            node_cost = cost[cols, j]
             better = node_cost < best_cost
             best_cost[better], best_axis[better] = node_cost[better], a
-            best_bin[better], best_nl[better] = j[better], nl[j, cols][better]
+            best_bin[better], best_nl[better] = j[better], nl[cols, j][better]
             if a == 0:
-                node_area = _half_area(pre_lo[:, -1], pre_hi[:, -1])
+                node_area = _half_area(pre_lo[..., -1], pre_hi[..., -1])
         # Leaf when the SAH says so (C_t = C_i = 1); median split where bins could not separate.
         split_cost = 1.0 + best_cost / np.where(node_area > 0, node_area, 1)
         median = ~np.isfinite(best_cost) | (level >= MEDIAN_AFTER_LEVEL)
@@ -224,7 +225,7 @@ def build_bvh(triangles, max_leaf_size=4, n_bins=N_BINS):
         if stop.any():
             leaf_of[tri_of[stop]] = slot_id[slot[stop]]
             keep = ~stop
-            node_of, tri_of, data = node_of[keep], tri_of[keep], data[:, keep]
+            node_of, tri_of, data = node_of[keep], tri_of[keep], np.compress(keep, data, axis=1)
         act_id, act_first, act_cnt = slot_id[nxt], slot_first[nxt], slot_cnt[nxt]
         level += 1
 

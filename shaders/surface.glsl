@@ -66,7 +66,10 @@ bool interact_full(inout uint64_t power[N_CHANNELS], uint material, bool front, 
         }
     }
     reflect_ = true;
-    if (reflected + transmitted <= 0.0) return false;
+    if (reflected + transmitted <= 0.0) {  // nothing scatters: whatever rounding left is absorbed too
+        for (int c = 0; c < N_CHANNELS; ++c) { deposit(info, uint(c), power[c]); power[c] = 0UL; }
+        return false;
+    }
 #if HAS_TRANSMISSION
     if (transmitted > 0.0) {
         float p = reflected > 0.0 ? clamp(reflected / (reflected + transmitted), 0.05, 0.95) : 0.0;

@@ -63,6 +63,7 @@ const float UNIT = 4294967296.0;  // fixed-point units per photon power
 
 // Stochastic rounding keeps small deposits unbiased; the result never exceeds what is left.
 uint64_t portion(uint64_t remaining, float fraction, inout Rng rng) {
+    if (fraction >= 1.0) return remaining;  // black: float rounding must not leave a remainder
     uint64_t q = uint64_t(max(0.0, float(remaining) * fraction + rng_float(rng)));
     return min(q, remaining);
 }
