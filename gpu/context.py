@@ -51,6 +51,12 @@ class _OSMesaLoader:
             raise RuntimeError("OSMesaMakeCurrent failed")
         self._lib = lib
 
+    def __enter__(self):  # moderngl calls this on `with ctx:`
+        self._lib.OSMesaMakeCurrent(self._ctx, self._buffer, 0x1401, 1, 1)
+
+    def __exit__(self, *exc):
+        pass
+
     def load_opengl_function(self, name):
         return self._lib.OSMesaGetProcAddress(name.encode()) or 0
 

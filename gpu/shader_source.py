@@ -15,6 +15,7 @@ from pathlib import Path
 SHADER_DIR = Path(__file__).resolve().parent.parent / "shaders"
 _INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"\s*$')
 _VERSION = re.compile(r"^\s*#\s*version\b")
+LINE_BASE = 100_000
 
 
 class ShaderSource:
@@ -26,11 +27,13 @@ class ShaderSource:
 
     def explain(self, message: str) -> str:
         """Replace the compiler's locations (Mesa ``S:L(C)``, NVIDIA ``S(L)``) with ``file:line``."""
-        def name(index: str) -> str:
-            i = int(index)
-            return self.files[i] if 0 <= i < len(self.files) else f"<string {i}>"
-        message = re.sub(r"(?m)^(\d+):(\d+)\((\d+)\)", lambda m: f"{name(m[1])}:{m[2]}:{m[3]}", message)
-        return re.sub(r"(?m)^(\d+)\((\d+)\)", lambda m: f"{name(m[1])}:{m[2]}", message)
+        def where(string: str, line: str) -> str:
+            i, n = int(string), int(line)
+            if n >= LINE_BASE:
+                i, n = divmod(n, LINE_BASE)
+            return f"{self.files[i] if 0 <= i < len(self.files) else f'<string {i}>'}:{n}"
+        message = re.sub(r"(?m)^(\d+):(\d+)\((\d+)\)", lambda m: f"{where(m[1], m[2])}:{m[3]}", message)
+        return re.sub(r"(?m)^(\d+)\((\d+)\)", lambda m: where(m[1], m[2]), message)
 
 
 def _define_lines(defines: dict) -> list[str]:
@@ -56,7 +59,7 @@ def assemble(entry: str, defines: dict | None = None, shader_dir: Path = SHADER_
             raise FileNotFoundError(f"shader piece {name!r} not found in {shader_dir}")
         index = len(files)
         files.append(name)
-        out.append(f"#line 1 {index}")
+        out.append(f"#line {index * LINE_BASE + 1} {index}")
         for number, line in enumerate(path.read_text().splitlines(), start=1):
             if _VERSION.match(line):
                 out.append("")  # keep numbering; #version is emitted once at the top
@@ -66,7 +69,7 @@ def assemble(entry: str, defines: dict | None = None, shader_dir: Path = SHADER_
                 if m.group(1) not in seen:
                     seen.add(m.group(1))
                     emit(m.group(1))
-                out.append(f"#line {number + 1} {index}")
+                out.append(f"#line {index * LINE_BASE + number + 1} {index}")
                 continue
             out.append(line)
 

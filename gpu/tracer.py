@@ -76,6 +76,11 @@ def trace(scene: Scene, photons=10**6, max_depth=10, seed=1, wavelengths=(300, 8
     geometry = PackedGeometry(scene)
     spectra = SpectralTables(scene, settings.wavelengths, settings.spectral, geometry.bounds)
     ctx = context or get_context()
+    with ctx:  # make it current: another context (e.g. OSMesa) may be current on this thread
+        return _run(ctx, scene, settings, geometry, spectra, t_start)
+
+
+def _run(ctx, scene, settings, geometry, spectra, t_start) -> TraceResult:
     defines = _defines(scene, geometry, spectra, settings)
     t_compile = time.perf_counter()
     program = program_for(ctx, "trace.comp", defines)

@@ -1,0 +1,77 @@
+"""The GPU side's pieces: shader assembly with #line mapping, program cache, 64-bit tallies,
+and the OSMesa fallback giving the same photons as EGL."""
+
+import ctypes.util
+
+import numpy as np
+import pytest
+
+import greenflux as gf
+from greenflux.gpu.context import create_context
+from greenflux.gpu.programs import ShaderCompileError, program_for
+from greenflux.gpu.shader_source import SHADER_DIR, assemble
+from greenflux.scenes.paper import complex_scene
+
+
+def test_version_first_defines_injected_and_every_piece_compiles_alone(gl):
+    src = assemble("trace.comp", {"N_CHANNELS": 7, "HAS_SUN": 0})
+    lines = src.text.splitlines()
+    assert lines[0] == "#version 430"
+    assert "#define N_CHANNELS 7" in lines[1:4] and "#define HAS_SUN 0" in lines[1:4]
+    assert src.files == ["trace.comp", "rng.glsl", "tally.glsl", "bvh.glsl", "lamps.glsl", "surface.glsl"]
+    gl.compute_shader(src.text)  # the defaults in each piece make a complete program
+
+
+def test_compile_errors_name_the_file_and_line(gl, tmp_path):
+    (tmp_path / "main.comp").write_text('#version 430\nlayout(local_size_x = 1) in;\n#include "piece.glsl"\n'
+                                        "void main() { f(); }\n")
+    (tmp_path / "piece.glsl").write_text("// a piece\n\nvoid f() { undefined_thing = 1; }\n")
+    src = assemble("main.comp", {}, shader_dir=tmp_path)
+    with pytest.raises(Exception) as info:
+        gl.compute_shader(src.text)
+    assert "piece.glsl:3" in src.explain(str(info.value))
+
+
+def test_programs_are_cached_per_defines(gl):
+    a = program_for(gl, "trace.comp", {"N_CHANNELS": 3})
+    assert program_for(gl, "trace.comp", {"N_CHANNELS": 3}) is a
+    assert program_for(gl, "trace.comp", {"N_CHANNELS": 4}) is not a
+
+
+def test_bad_define_is_reported_with_location(gl):
+    with pytest.raises(ShaderCompileError, match=r"\.glsl:\d+|\.comp:\d+"):
+        program_for(gl, "trace.comp", {"N_CHANNELS": "oops"})
+
+
+def test_64_bit_tally_carries_exactly(gl):
+    """Values near 2^32 added thousands of times carry into the high word without loss."""
+    source = "\n".join([
+        "#version 430", "#extension GL_ARB_gpu_shader_int64 : require", "#define N_CHANNELS 1", "#define N_LAMPS 1",
+        (SHADER_DIR / "tally.glsl").read_text(),
+        "layout(local_size_x = 64) in;",
+        "layout(std430, binding = 11) readonly buffer Values { uint64_t values[]; };",
+        "void main() { uint i = gl_GlobalInvocationID.x; TALLY_ADD(object_tally, i % 3u, values[i]); }",
+    ])
+    rng = np.random.default_rng(1)
+    values = rng.integers(2**31, 2**33, size=64 * 200, dtype=np.uint64)
+    program = gl.compute_shader(source)
+    out = gl.buffer(reserve=3 * 8)
+    out.clear()
+    data = gl.buffer(values.tobytes())
+    out.bind_to_storage_buffer(7)
+    data.bind_to_storage_buffer(11)
+    program.run(group_x=200)
+    words = np.frombuffer(out.read(), dtype=np.uint32).reshape(3, 2)
+    got = [int(lo) + (int(hi) << 32) for lo, hi in words]
+    expected = [int(values[k::3].astype(object).sum()) for k in range(3)]
+    assert got == expected
+    out.release(), data.release()
+
+
+@pytest.mark.skipif(ctypes.util.find_library("OSMesa") is None, reason="libOSMesa not installed")
+def test_osmesa_fallback_traces_the_same_photons(gl):
+    scene = complex_scene(cubes=20, seed=9, per_face=True)
+    a = gf.trace(scene, photons=5_000, seed=3)
+    b = gf.trace(scene, photons=5_000, seed=3, context=create_context("osmesa"))
+    assert "llvmpipe" in b.device
+    assert np.array_equal(a.absorbed("ground", per_face=True), b.absorbed("ground", per_face=True))

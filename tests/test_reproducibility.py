@@ -1,0 +1,52 @@
+"""Determinism, independence of seeds, and honest error bars."""
+
+import numpy as np
+from scipy import stats
+
+import greenflux as gf
+from greenflux.core.geometry import triangle_solid_angle_sr
+from greenflux.scenes.paper import complex_scene
+from greenflux.scenes.primitives import grid_plane
+
+
+def small_complex(per_face=True):
+    return complex_scene(cubes=60, seed=5, per_face=per_face)
+
+
+def test_same_seed_is_bit_identical(gl):
+    scene = small_complex()
+    a = gf.trace(scene, photons=30_000, seed=7, wavelengths=(400, 700, 10))
+    b = gf.trace(scene, photons=30_000, seed=7, wavelengths=(400, 700, 10), dispatch_photons=1000)
+    for name in ("ground", "cube0003"):
+        assert np.array_equal(a.absorbed(name, per_face=True), b.absorbed(name, per_face=True))
+        assert np.array_equal(a.stderr(name, per_face=True), b.stderr(name, per_face=True))
+    assert a.ledger == b.ledger and a.segments == b.segments
+
+
+def test_different_seeds_differ(gl):
+    scene = small_complex()
+    a = gf.trace(scene, photons=30_000, seed=7)
+    b = gf.trace(scene, photons=30_000, seed=8)
+    assert not np.array_equal(a.absorbed("ground", per_face=True), b.absorbed("ground", per_face=True))
+    # ... but agree within their errors.
+    diff = a.total("ground") - b.total("ground")
+    assert abs(diff) < 4 * np.hypot(a.total_stderr("ground"), b.total_stderr("ground"))
+
+
+def test_error_bars_are_calibrated(gl):
+    """Over 24 seeds × 16 faces with analytic truth, the share within 2σ matches the t distribution
+    of a 16-batch estimate (0.936) within its binomial 0.1 %-99.9 % range."""
+    scene = gf.Scene()
+    v, f = grid_plane(4.0, 4.0, 2, 4)
+    scene.add_mesh("plane", v, f, gf.Material("black", reflectance=0.0), per_face=True)
+    lamp = scene.add_lamp(gf.PointLamp((0.4, 0.1, 1.5), power=100.0))
+    truth = 100.0 / (4 * np.pi) * triangle_solid_angle_sr(v[f], lamp.position)
+    inside, total = 0, 0
+    for seed in range(24):
+        res = gf.trace(scene, photons=20_000, seed=1000 + seed, batches=16)
+        z = (res.total("plane", per_face=True) - truth) / res.total_stderr("plane", per_face=True)
+        inside += int(np.sum(np.abs(z) < 2.0))
+        total += len(z)
+    p = 1.0 - 2.0 * stats.t.sf(2.0, df=15)
+    lo, hi = stats.binom.ppf(0.001, total, p), stats.binom.ppf(0.999, total, p)
+    assert lo <= inside <= hi, (inside, total, lo, hi)
