@@ -35,12 +35,12 @@ def _half_area(lo, hi):
 
 
 def _sweep(ufunc, bins, step):
-    """Running ``ufunc`` over the last axis (the bins), forward or backward. A loop over the
-    few bins, each step a vector over all nodes, beats ``ufunc.accumulate`` on small rows."""
+    """Running ``ufunc`` along axis -2 (bins; the last axis is nodes), forward or backward.
+    A loop over the few bins, each step a vector over all nodes, beats ``ufunc.accumulate``."""
     out = bins.copy()
-    order = range(1, out.shape[-1]) if step > 0 else range(out.shape[-1] - 2, -1, -1)
+    order = range(1, out.shape[-2]) if step > 0 else range(out.shape[-2] - 2, -1, -1)
     for i in order:
-        ufunc(out[..., i - step], out[..., i], out=out[..., i])
+        ufunc(out[..., i - step, :], out[..., i, :], out=out[..., i, :])
     return out
 
 
@@ -56,14 +56,25 @@ def _halve(lt, node_of, median, axis, n_left, cent):
 
 
 def _morton_order(cent):
-    """Permutation sorting points (3, n) along a 30-bit Morton (Z-order) curve."""
-    ext = np.maximum(cent.max(axis=1, keepdims=True), 1e-30)
-    q = (cent * (1023.0 / ext)).astype(np.uint32)
-    code = np.zeros(cent.shape[1], np.uint32)
-    for bit in range(10):
-        for a in range(3):
-            code |= ((q[a] >> bit) & 1) << (3 * bit + a)
-    return np.argsort(code).astype(np.int32)
+    """Permutation sorting points (3, n), coordinates >= 0, along a 30-bit Morton curve."""
+    q = (cent * (1023.0 / max(float(cent.max()), 1e-30))).astype(np.uint32)
+    for shift, mask in ((16, 0x030000FF), (8, 0x0300F00F), (4, 0x030C30C3), (2, 0x09249249)):
+        q = (q | (q << shift)) & np.uint32(mask)
+    return np.argsort(q[0] | (q[1] << 1) | (q[2] << 2)).astype(np.int32)
+
+
+def _leaf_order(start):
+    """Permutation placing triangle i at ``start[i]`` + its rank among triangles of equal start
+    (a leaf holds at most 8): counting sort by claiming slots, one round per rank."""
+    order = np.full(start.size, -1, np.int32)
+    todo = np.arange(start.size, dtype=np.int32)
+    for rank in range(LEAF_CAP):
+        pos = start[todo] + rank
+        order[pos] = todo                  # of triangles aiming at one slot, one wins
+        todo = todo[order[pos] != todo]
+        if todo.size == 0:
+            break
+    return order
 
 
 def _round_down(x):
@@ -113,11 +124,11 @@ class BVH:
 def build_bvh(triangles, max_leaf_size=4, n_bins=N_BINS):
     """Build a BVH over ``triangles``, an (n, 3, 3) array of vertex positions in metres.
 
-    Nodes of more than ``max_leaf_size`` triangles are split at the cheapest of the ``n_bins``-1
-    bin borders on the three axes (binned SAH, Wald 2007), unless they hold at most 8 and the
-    SAH rates a leaf no dearer. Where the bins cannot separate a node (all centroids equal, or
-    lost to float32 rounding) and below ``MEDIAN_AFTER_LEVEL`` levels, it is halved by position
-    along its widest centroid axis, so any input terminates with depth O(log n) past that level.
+    Nodes of more than ``max_leaf_size`` triangles are split at the cheapest border between
+    ``n_bins`` centroid bins on any of the three axes (binned SAH, Wald 2007), unless they hold
+    at most 8 and the SAH rates a leaf no dearer. Where the bins cannot separate a node (all
+    centroids equal, or equal in float32) and below ``MEDIAN_AFTER_LEVEL`` levels, a node is
+    halved at the median of its widest axis (ties by index), so every input terminates.
     """
     t_start = perf_counter()
     tri = np.asarray(triangles, dtype=np.float64)
@@ -127,76 +138,86 @@ def build_bvh(triangles, max_leaf_size=4, n_bins=N_BINS):
         raise InputError("build_bvh: triangles hold NaN or infinite coordinates")
     if not 1 <= int(max_leaf_size) <= LEAF_CAP:
         raise InputError(f"build_bvh: max_leaf_size must be 1..{LEAF_CAP}, got {max_leaf_size}")
+    if not 2 <= int(n_bins) <= 64:
+        raise InputError(f"build_bvh: n_bins must be 2..64, got {n_bins}")
     max_leaf, n_bins, n = int(max_leaf_size), int(n_bins), tri.shape[0]
-    lo64, hi64 = tri.min(axis=1), tri.max(axis=1)
+    lo64 = np.minimum(np.minimum(tri[:, 0], tri[:, 1]), tri[:, 2])
+    hi64 = np.maximum(np.maximum(tri[:, 0], tri[:, 1]), tri[:, 2])
     # Decisions in float32 relative to the scene's corner; the output boxes come from float64.
     origin = lo64.min(axis=0)
-    lo, hi = (lo64 - origin).T.astype(_F32), (hi64 - origin).T.astype(_F32)
-    data = np.concatenate([lo, hi, 0.5 * (lo + hi)])   # rows lo xyz, hi xyz, centroid xyz
-    # Triangles stay in place, each knowing its node; Morton order keeps a node's triangles
-    # close in memory, which the scattered per-bin reductions need to run at memory speed.
+    data = np.empty((9, n), _F32)     # rows: box lo xyz, box hi xyz, centroid xyz
+    data[0:3], data[3:6] = (lo64 - origin).T, (hi64 - origin).T
+    data[6:9] = 0.5 * (data[0:3] + data[3:6])
+    # Triangles stay in place, each knowing its node; those in finished leaves are dropped.
     tri_of = _morton_order(data[6:9])
     data = np.take(data, tri_of, axis=1)
     node_of = np.zeros(n, np.int32)       # index into the level's active nodes
     leaf_of = np.zeros(n, np.int32)       # node id of the leaf each triangle ends in
-
     left = np.full(2 * n, -1, np.int32)
     right = np.full(2 * n, -1, np.int32)
     first = np.zeros(2 * n, np.int32)
     count = np.zeros(2 * n, np.int32)
     inner_levels, next_id, level = [], 1, 0
-    # Active nodes of a level (more than max_leaf triangles): id, start in order, count.
+    # Active nodes (more than max_leaf triangles): id, start in order, count, centroid range.
     act_id, act_first, act_cnt = np.zeros(1, np.int32), np.zeros(1, np.int32), np.array([n], np.int32)
+    act_clo, act_chi = data[6:9].min(axis=1, keepdims=True), data[6:9].max(axis=1, keepdims=True)
     if n <= max_leaf:
         count[0], act_id = n, act_id[:0]
     while act_id.size:
         n_act, total = act_id.size, node_of.size
         t_lo, t_hi, t_c = data[0:3], data[3:6], data[6:9]
-        cmin, cmax = np.full((3, n_act), np.inf, _F32), np.full((3, n_act), -np.inf, _F32)
-        for a in range(3):
-            np.minimum.at(cmin[a], node_of, t_c[a])
-            np.maximum.at(cmax[a], node_of, t_c[a])
-        cext = cmax - cmin
-        bins = np.empty((3, total), np.int32)
+        # Bins per level: n_bins, or about one per triangle of a typical node once nodes are small.
+        k = int(min(n_bins, max(4, 2 ** np.ceil(np.log2(np.median(act_cnt))))))
+        ext = act_chi - act_clo
+        scale = np.where(ext > 0, k * (1 - 1e-5) / np.maximum(ext, 1e-30), 0).astype(_F32)
+        offset = -act_clo * scale
+        bins = np.empty((3, total), np.int8)
+        node_p = node_of.astype(np.intp)
+        blo, bhi = np.empty((3, k * n_act), _F32), np.empty((3, k * n_act), _F32)
         best_cost = np.full(n_act, np.inf, _F32)
         best_axis, best_bin, best_nl = (np.zeros(n_act, np.int32) for _ in range(3))
+        # Children's boxes under the best split so far; they bound the children's centroids.
+        box = np.concatenate([act_clo, act_chi, act_clo, act_chi])
         cols = np.arange(n_act)
         for a in range(3):
-            scale = np.where(cext[a] > 0, n_bins * _F32(1 - 1e-5) / np.maximum(cext[a], _F32(1e-30)), 0)
-            b = ((t_c[a] - cmin[a][node_of]) * scale.astype(_F32)[node_of]).astype(np.int32)
-            np.minimum(b, n_bins - 1, out=b)
-            bins[a] = b
-            # Node-major bins: a node's 16 counters share cache lines, so the scatter stays local.
-            key = node_of.astype(np.intp) * n_bins + b
-            cnt = np.bincount(key, minlength=n_bins * n_act).reshape(n_act, n_bins)
-            blo = np.full((3, n_bins * n_act), np.inf, _F32)
-            bhi = np.full((3, n_bins * n_act), -np.inf, _F32)
+            f = t_c[a] * scale[a][node_of]
+            f += offset[a][node_of]
+            key = np.clip(f, 0, k - 1, out=f).astype(np.intp)
+            bins[a] = key
+            key *= n_act
+            key += node_p                   # bin-major: the sweep runs along rows
+            cnt = np.bincount(key, minlength=k * n_act).reshape(k, n_act)
+            blo.fill(np.inf)
+            bhi.fill(-np.inf)
             for c in range(3):
                 np.minimum.at(blo[c], key, t_lo[c])
                 np.maximum.at(bhi[c], key, t_hi[c])
-            blo, bhi = blo.reshape(3, n_act, n_bins), bhi.reshape(3, n_act, n_bins)
-            pre_lo, pre_hi = _sweep(np.minimum, blo, 1), _sweep(np.maximum, bhi, 1)
-            suf_lo, suf_hi = _sweep(np.minimum, blo, -1), _sweep(np.maximum, bhi, -1)
+            b_lo, b_hi = blo.reshape(3, k, n_act), bhi.reshape(3, k, n_act)
+            pre_lo, pre_hi = _sweep(np.minimum, b_lo, 1), _sweep(np.maximum, b_hi, 1)
+            suf_lo, suf_hi = _sweep(np.minimum, b_lo, -1), _sweep(np.maximum, b_hi, -1)
             # Split after bin j: left = bins 0..j, right = bins j+1..; both must hold triangles.
-            nl = _sweep(np.add, cnt, 1)[:, :-1]
+            nl = _sweep(np.add, cnt, 1)[:-1]
             with np.errstate(invalid="ignore"):
-                cost = (_half_area(pre_lo[..., :-1], pre_hi[..., :-1]) * nl
-                        + _half_area(suf_lo[..., 1:], suf_hi[..., 1:]) * (act_cnt[:, None] - nl))
-            cost[(nl == 0) | (nl == act_cnt[:, None])] = np.inf
-            j = np.argmin(cost, axis=1)
-            node_cost = cost[cols, j]
-            better = node_cost < best_cost
-            best_cost[better], best_axis[better] = node_cost[better], a
-            best_bin[better], best_nl[better] = j[better], nl[cols, j][better]
+                cost = (_half_area(pre_lo[:, :-1], pre_hi[:, :-1]) * nl
+                        + _half_area(suf_lo[:, 1:], suf_hi[:, 1:]) * (act_cnt - nl))
+            cost[(nl == 0) | (nl == act_cnt)] = np.inf
+            j = np.argmin(cost, axis=0)
+            better = np.flatnonzero(cost[j, cols] < best_cost)
+            jb = j[better]
+            best_cost[better], best_axis[better], best_bin[better] = cost[jb, better], a, jb
+            best_nl[better] = nl[jb, better]
+            box[:, better] = np.concatenate([pre_lo[:, jb, better], pre_hi[:, jb, better],
+                                             suf_lo[:, jb + 1, better], suf_hi[:, jb + 1, better]])
             if a == 0:
-                node_area = _half_area(pre_lo[..., -1], pre_hi[..., -1])
+                node_area = _half_area(pre_lo[:, -1], pre_hi[:, -1])
         # Leaf when the SAH says so (C_t = C_i = 1); median split where bins could not separate.
         split_cost = 1.0 + best_cost / np.where(node_area > 0, node_area, 1)
         median = ~np.isfinite(best_cost) | (level >= MEDIAN_AFTER_LEVEL)
         is_leaf = (act_cnt <= LEAF_CAP) & (median | (act_cnt <= split_cost))
         median &= ~is_leaf
-        best_nl[median], best_axis[median] = act_cnt[median] // 2, np.argmax(cext[:, median], axis=0)
-        best_nl[is_leaf], best_bin[is_leaf] = act_cnt[is_leaf], n_bins
+        best_nl[median], best_axis[median] = act_cnt[median] // 2, np.argmax(ext[:, median], axis=0)
+        best_nl[is_leaf], best_bin[is_leaf] = act_cnt[is_leaf], k
+        box[:, median] = np.concatenate([act_clo, act_chi, act_clo, act_chi])[:, median]
         lt = np.take(bins.ravel(), best_axis[node_of] * total + np.arange(total, dtype=np.int32))
         lt = lt <= best_bin[node_of]
         if median.any():
@@ -226,17 +247,23 @@ def build_bvh(triangles, max_leaf_size=4, n_bins=N_BINS):
             leaf_of[tri_of[stop]] = slot_id[slot[stop]]
             keep = ~stop
             node_of, tri_of, data = node_of[keep], tri_of[keep], np.compress(keep, data, axis=1)
+        # A child's centroids lie in its box and in the parent's centroid range.
+        slot_clo = np.stack([np.maximum(act_clo, box[0:3]), np.maximum(act_clo, box[6:9])], axis=2)
+        slot_chi = np.stack([np.minimum(act_chi, box[3:6]), np.minimum(act_chi, box[9:12])], axis=2)
+        act_clo, act_chi = slot_clo.reshape(3, -1)[:, nxt], slot_chi.reshape(3, -1)[:, nxt]
         act_id, act_first, act_cnt = slot_id[nxt], slot_first[nxt], slot_cnt[nxt]
         level += 1
 
-    order = np.argsort(first[leaf_of], kind="stable").astype(np.int32)
+    order = _leaf_order(first[leaf_of])
     m = next_id
     left, right, first, count = left[:m], right[:m], first[:m], count[:m]
     node_min, node_max = np.empty((m, 3), _F32), np.empty((m, 3), _F32)
-    leaf_ids = np.flatnonzero(count > 0)
-    leaf_ids = leaf_ids[np.argsort(first[leaf_ids])]
-    node_min[leaf_ids] = _round_down(np.minimum.reduceat(lo64[order], first[leaf_ids], axis=0))
-    node_max[leaf_ids] = _round_up(np.maximum.reduceat(hi64[order], first[leaf_ids], axis=0))
+    leaves = np.flatnonzero(count > 0)
+    box_lo, box_hi = np.full((3, m), np.inf), np.full((3, m), -np.inf)
+    for c in range(3):
+        np.minimum.at(box_lo[c], leaf_of, lo64[:, c])
+        np.maximum.at(box_hi[c], leaf_of, hi64[:, c])
+    node_min[leaves], node_max[leaves] = _round_down(box_lo[:, leaves].T), _round_up(box_hi[:, leaves].T)
     for ids in reversed(inner_levels):
         node_min[ids] = np.minimum(node_min[left[ids]], node_min[right[ids]])
         node_max[ids] = np.maximum(node_max[left[ids]], node_max[right[ids]])
