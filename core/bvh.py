@@ -1,18 +1,17 @@
 """Bounding-volume hierarchy over triangles, built with the binned surface-area heuristic.
 
-The tree is what the GLSL light tracer walks: flat node arrays (node 0 is the root, children
-of a level are numbered after their parents), leaves of 1..8 triangles, and float32 boxes
-rounded outward so that they contain the float64 triangles exactly.
+The tree is what the GLSL light tracer walks: flat node arrays (node 0 is the root, nodes
+numbered level by level), leaves of 1..8 triangles, and float32 boxes rounded outward so that
+they contain the float64 triangles exactly.
 
-The split of a node minimises the surface-area heuristic (SAH) cost
-``C_t + (A_L N_L + A_R N_R) C_i / A`` (Goldsmith & Salmon 1987, "Automatic creation of object
-hierarchies for ray tracing"; MacDonald & Booth 1990, "Heuristics for ray tracing using space
-subdivision"), evaluated only at the borders of equal-width centroid bins (Wald 2007, "On fast
-construction of SAH-based bounding volume hierarchies"). The build runs level by level over
-all nodes of a level at once: the triangles are kept sorted by centroid along each axis, each
-node a segment of those three lists, so a node's bins are runs of its segment, their boxes one
-``ufunc.reduceat``, and the sweep over bins a cumulative min/max; a stable partition keeps the
-lists sorted. Geometry is in metres, as the scene is.
+A node is split where the surface-area heuristic (SAH) cost ``C_t + (A_L N_L + A_R N_R) C_i / A``
+is least (Goldsmith & Salmon 1987, "Automatic creation of object hierarchies for ray tracing";
+MacDonald & Booth 1990, "Heuristics for ray tracing using space subdivision"), trying only the
+borders of equal-width centroid bins on each axis (Wald 2007, "On fast construction of
+SAH-based bounding volume hierarchies"). The build is pure numpy and runs one level at a time
+over all nodes of that level: each triangle knows its node, the boxes of all (bin, node) pairs
+come from one scattered ``ufunc.at`` per coordinate, and the sweep over bins is a short loop
+whose every step is a vector over the level's nodes. Geometry is in metres, as the scene is.
 """
 
 from dataclasses import dataclass
@@ -46,7 +45,7 @@ def _sweep(ufunc, bins, step):
 
 def _halve(lt, node_of, median, axis, n_left, cent):
     """Send the first ``n_left`` triangles of each ``median`` node, ordered along its ``axis``
-    (ties by position), to the left: the fallback when binning cannot separate a node."""
+    (ties in storage order), to the left: the fallback when binning cannot separate a node."""
     idx = np.flatnonzero(median[node_of])
     nodes = node_of[idx]
     idx = idx[np.lexsort((cent[axis[nodes], idx], nodes))]
@@ -78,6 +77,7 @@ def _leaf_order(start):
 
 
 def _round_down(x):
+    """float64 -> the largest float32 not above it (and ``_round_up``: the smallest not below)."""
     f = x.astype(_F32)
     return np.where(f > x, np.nextafter(f, _F32(-np.inf)), f)
 
@@ -128,7 +128,8 @@ def build_bvh(triangles, max_leaf_size=4, n_bins=N_BINS):
     ``n_bins`` centroid bins on any of the three axes (binned SAH, Wald 2007), unless they hold
     at most 8 and the SAH rates a leaf no dearer. Where the bins cannot separate a node (all
     centroids equal, or equal in float32) and below ``MEDIAN_AFTER_LEVEL`` levels, a node is
-    halved at the median of its widest axis (ties by index), so every input terminates.
+    halved at the median of its widest axis, so every input terminates. ``n_bins`` drops to
+    about one bin per triangle of a typical node in the deep levels where nodes are small.
     """
     t_start = perf_counter()
     tri = np.asarray(triangles, dtype=np.float64)
@@ -166,11 +167,9 @@ def build_bvh(triangles, max_leaf_size=4, n_bins=N_BINS):
     while act_id.size:
         n_act, total = act_id.size, node_of.size
         t_lo, t_hi, t_c = data[0:3], data[3:6], data[6:9]
-        # Bins per level: n_bins, or about one per triangle of a typical node once nodes are small.
         k = int(min(n_bins, max(4, 2 ** np.ceil(np.log2(np.median(act_cnt))))))
         ext = act_chi - act_clo
         scale = np.where(ext > 0, k * (1 - 1e-5) / np.maximum(ext, 1e-30), 0).astype(_F32)
-        offset = -act_clo * scale
         bins = np.empty((3, total), np.int8)
         node_p = node_of.astype(np.intp)
         blo, bhi = np.empty((3, k * n_act), _F32), np.empty((3, k * n_act), _F32)
@@ -180,8 +179,8 @@ def build_bvh(triangles, max_leaf_size=4, n_bins=N_BINS):
         box = np.concatenate([act_clo, act_chi, act_clo, act_chi])
         cols = np.arange(n_act)
         for a in range(3):
-            f = t_c[a] * scale[a][node_of]
-            f += offset[a][node_of]
+            f = t_c[a] - act_clo[a][node_of]       # subtract first: far from the origin
+            f *= scale[a][node_of]
             key = np.clip(f, 0, k - 1, out=f).astype(np.intp)
             bins[a] = key
             key *= n_act
@@ -268,3 +267,64 @@ def build_bvh(triangles, max_leaf_size=4, n_bins=N_BINS):
         node_min[ids] = np.minimum(node_min[left[ids]], node_min[right[ids]])
         node_max[ids] = np.maximum(node_max[left[ids]], node_max[right[ids]])
     return BVH(node_min, node_max, left, right, first, count, order, perf_counter() - t_start)
+
+
+def _dot(a, b):
+    return a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1] + a[..., 2] * b[..., 2]
+
+
+def ray_triangle_t(tri, origins, dirs):
+    """Möller & Trumbore (1997) ray-triangle test, elementwise over broadcast rows of ``tri``
+    (..., 3, 3), ``origins`` and ``dirs`` (..., 3): the distance t in units of |dir|, inf where
+    the ray misses (parallel, outside, or at t <= 0). Same inputs give bit-identical t."""
+    v0 = tri[..., 0, :]
+    e1, e2 = tri[..., 1, :] - v0, tri[..., 2, :] - v0
+    p = np.cross(dirs, e2)
+    det = _dot(e1, p)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inv = 1.0 / det
+        s = origins - v0
+        q = np.cross(s, e1)
+        u, v, t = _dot(s, p) * inv, _dot(dirs, q) * inv, _dot(e2, q) * inv
+        hit = (det != 0) & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 0)
+    return np.where(hit, t, np.inf)
+
+
+def closest_hit(bvh, triangles, origins, dirs):
+    """Nearest triangle along each ray by walking ``bvh``: the CPU reference for the shader.
+
+    All rays advance together, one tree level per step, as (ray, node) pairs pruned by their
+    slab test and by the best t found so far. Returns (index (r,) int64, -1 on a miss;
+    t (r,) float64, inf on a miss); equal t goes to the lower index, as in a brute-force search.
+    """
+    tri = np.asarray(triangles, np.float64)
+    o, d = np.asarray(origins, np.float64), np.asarray(dirs, np.float64)
+    lo, hi = bvh.node_min.astype(np.float64), bvh.node_max.astype(np.float64)
+    best_t, best_i = np.full(len(o), np.inf), np.full(len(o), -1, np.int64)
+    with np.errstate(divide="ignore"):
+        inv = 1.0 / d
+    ray, node = np.arange(len(o)), np.zeros(len(o), np.int64)
+    while ray.size:
+        with np.errstate(invalid="ignore"):     # 0 * inf where a ray runs in a slab's plane
+            t0, t1 = (lo[node] - o[ray]) * inv[ray], (hi[node] - o[ray]) * inv[ray]
+        near = np.fmax.reduce(np.fmin(t0, t1), axis=1)
+        far = np.fmin.reduce(np.fmax(t0, t1), axis=1)
+        slack = 1e-9 * (1.0 + np.abs(far))      # keep grazing rays: boxes must never lose a hit
+        keep = (near <= far + slack) & (far >= 0) & (near <= best_t[ray] + slack)
+        ray, node = ray[keep], node[keep]
+        leaf = bvh.count[node] > 0
+        cnt = bvh.count[node[leaf]]
+        rays = np.repeat(ray[leaf], cnt)
+        pos = np.repeat(bvh.first[node[leaf]] - np.cumsum(cnt) + cnt, cnt) + np.arange(cnt.sum())
+        idx = bvh.order[pos].astype(np.int64)
+        t = ray_triangle_t(tri[idx], o[rays], d[rays])
+        srt = np.lexsort((idx, t, rays))
+        head = srt[np.r_[True, rays[srt][1:] != rays[srt][:-1]]] if srt.size else srt
+        r, t, idx = rays[head], t[head], idx[head]
+        better = (t < best_t[r]) | ((t == best_t[r]) & (idx < best_i[r]))
+        best_t[r[better]], best_i[r[better]] = t[better], idx[better]
+        inner = ~leaf
+        ray = np.concatenate([ray[inner], ray[inner]])
+        node = np.concatenate([bvh.left[node[inner]], bvh.right[node[inner]]]).astype(np.int64)
+    best_i[~np.isfinite(best_t)] = -1
+    return best_i, best_t

@@ -1,0 +1,246 @@
+"""BVH builder: tree invariants, degenerate inputs, and closest hits equal to brute force."""
+
+import numpy as np
+import pytest
+
+from greenflux.core.bvh import BVH, LEAF_CAP, build_bvh, closest_hit, ray_triangle_t
+from greenflux.core.errors import InputError
+
+# Two triangles per face of the unit cube [0, 1]^3.
+_CUBE_FACES = np.array([
+    [[0, 0, 0], [1, 0, 0], [1, 1, 0]], [[0, 0, 0], [1, 1, 0], [0, 1, 0]],
+    [[0, 0, 1], [1, 1, 1], [1, 0, 1]], [[0, 0, 1], [0, 1, 1], [1, 1, 1]],
+    [[0, 0, 0], [0, 0, 1], [1, 0, 1]], [[0, 0, 0], [1, 0, 1], [1, 0, 0]],
+    [[0, 1, 0], [1, 1, 1], [0, 1, 1]], [[0, 1, 0], [1, 1, 0], [1, 1, 1]],
+    [[0, 0, 0], [0, 1, 1], [0, 0, 1]], [[0, 0, 0], [0, 1, 0], [0, 1, 1]],
+    [[1, 0, 0], [1, 0, 1], [1, 1, 1]], [[1, 0, 0], [1, 1, 1], [1, 1, 0]],
+], dtype=float)
+
+
+def soup(n, seed=0, size=0.05):
+    """n small random triangles in the unit cube (metres)."""
+    rng = np.random.default_rng(seed)
+    return rng.random((n, 1, 3)) + size * (rng.random((n, 3, 3)) - 0.5)
+
+
+def cubes(n_cubes=2000, seed=1, box_m=5.0):
+    """Axis-aligned cubes of 0.05-0.3 m edge placed at random in a 5 m box, 12 triangles each."""
+    rng = np.random.default_rng(seed)
+    corner = rng.random((n_cubes, 1, 1, 3)) * box_m
+    edge = rng.uniform(0.05, 0.3, (n_cubes, 1, 1, 1))
+    return (corner + edge * _CUBE_FACES).reshape(-1, 3, 3)
+
+
+def random_rays(tris, n_rays, seed=2):
+    """Rays from around the scene's box towards random points inside it."""
+    rng = np.random.default_rng(seed)
+    lo, hi = tris.min(axis=(0, 1)), tris.max(axis=(0, 1))
+    span = np.maximum(hi - lo, 1e-3)
+    origins = lo - 0.2 * span + 1.4 * span * rng.random((n_rays, 3))
+    dirs = lo + span * rng.random((n_rays, 3)) - origins
+    return origins, dirs
+
+
+def brute_force_hit(tris, origins, dirs, chunk=16):
+    """Nearest hit over all triangles (lowest index among equal t), for chunks of rays."""
+    index, dist = [], []
+    for s in range(0, len(origins), chunk):
+        t = ray_triangle_t(tris[None], origins[s:s + chunk, None], dirs[s:s + chunk, None])
+        i = np.argmin(t, axis=1)                    # first of equal minima: lowest index
+        t_min = t[np.arange(len(i)), i]
+        index.append(np.where(np.isfinite(t_min), i, -1))
+        dist.append(t_min)
+    return np.concatenate(index), np.concatenate(dist)
+
+
+def check_structure(bvh, tris, max_leaf_size=4):
+    m, n = len(bvh.left), len(tris)
+    assert bvh.node_min.shape == bvh.node_max.shape == (m, 3)
+    assert bvh.node_min.dtype == bvh.node_max.dtype == np.float32
+    for a in (bvh.left, bvh.right, bvh.first, bvh.count, bvh.order):
+        assert a.dtype == np.int32
+    assert bvh.order.shape == (n,) and bvh.build_seconds > 0
+    inner, leaf = bvh.left >= 0, bvh.left < 0
+    assert (bvh.right[inner] >= 0).all() and (bvh.right[leaf] == -1).all()
+    assert (bvh.count[inner] == 0).all() and (bvh.first[inner] == 0).all()
+    assert (bvh.count[leaf] >= 1).all() and (bvh.count[leaf] <= LEAF_CAP).all()
+    # A tree: every node but the root is the child of exactly one node, and all are reachable.
+    children = np.concatenate([bvh.left[inner], bvh.right[inner]])
+    assert (np.bincount(children, minlength=m) == np.r_[0, np.ones(m - 1)]).all()
+    seen, frontier = 1, np.array([0])
+    while frontier.size:
+        frontier = frontier[bvh.left[frontier] >= 0]
+        frontier = np.concatenate([bvh.left[frontier], bvh.right[frontier]])
+        seen += frontier.size
+    assert seen == m
+    # Children inside parents.
+    parents = np.flatnonzero(inner)
+    for child in (bvh.left[parents], bvh.right[parents]):
+        assert (bvh.node_min[child] >= bvh.node_min[parents]).all()
+        assert (bvh.node_max[child] <= bvh.node_max[parents]).all()
+    # Leaves tile `order`, every triangle in exactly one leaf, inside that leaf's float32 box.
+    leaves = np.flatnonzero(leaf)
+    leaves = leaves[np.argsort(bvh.first[leaves])]
+    assert (bvh.first[leaves] == np.r_[0, np.cumsum(bvh.count[leaves])[:-1]]).all()
+    assert bvh.count[leaves].sum() == n
+    assert (np.sort(bvh.order) == np.arange(n)).all()
+    leaf_of = np.repeat(leaves, bvh.count[leaves])
+    t = tris[bvh.order]
+    assert (t >= bvh.node_min[leaf_of][:, None, :].astype(np.float64)).all()
+    assert (t <= bvh.node_max[leaf_of][:, None, :].astype(np.float64)).all()
+    # Leaves above max_leaf_size only where the SAH chose them (or splitting was impossible).
+    assert bvh.count[leaves].max() <= max(max_leaf_size, LEAF_CAP)
+
+
+def check_hits(bvh, tris, n_rays=300, seed=2):
+    origins, dirs = random_rays(tris, n_rays, seed)
+    i_bvh, t_bvh = closest_hit(bvh, tris, origins, dirs)
+    i_ref, t_ref = brute_force_hit(tris, origins, dirs)
+    assert (i_ref >= 0).sum() > n_rays // 4, "test rays should mostly hit something"
+    np.testing.assert_array_equal(np.isfinite(t_bvh), np.isfinite(t_ref))
+    hit = np.isfinite(t_ref)
+    np.testing.assert_allclose(t_bvh[hit], t_ref[hit], rtol=1e-6)
+    # Same triangle, except where another triangle is hit at the same distance (shared edges).
+    differs = i_bvh != i_ref
+    assert np.allclose(t_bvh[differs], t_ref[differs], rtol=1e-6)
+    assert differs.sum() <= max(1, n_rays // 100)
+
+
+@pytest.mark.parametrize("max_leaf_size", [1, 4, 8])
+def test_soup_structure_and_hits(max_leaf_size):
+    tris = soup(3000)
+    bvh = build_bvh(tris, max_leaf_size=max_leaf_size)
+    check_structure(bvh, tris, max_leaf_size)
+    check_hits(bvh, tris)
+
+
+def test_cube_scene_hits_and_sah_beats_median_split():
+    tris = cubes()
+    bvh = build_bvh(tris)
+    check_structure(bvh, tris)
+    check_hits(bvh, tris, n_rays=300)
+    median = median_split_bvh(tris)
+    check_structure(median, tris)
+    # A single leaf costs n; the object-median tree is what binning must clearly beat.
+    assert bvh.sah_cost() < 0.75 * median.sah_cost() < 0.01 * len(tris)
+
+
+def median_split_bvh(tris, leaf_size=4):
+    """Reference tree: halve each node at the object median along its widest centroid axis."""
+    lo, hi, cent = tris.min(axis=1), tris.max(axis=1), tris.mean(axis=1)
+    node_min, node_max, left, right, first, count, order = [], [], [], [], [], [], []
+    stack = [(np.arange(len(tris)), None, None)]
+    while stack:
+        idx, parent, side = stack.pop()
+        me = len(left)
+        if parent is not None:
+            (left if side == 0 else right)[parent] = me
+        node_min.append(lo[idx].min(axis=0))
+        node_max.append(hi[idx].max(axis=0))
+        left.append(-1), right.append(-1), first.append(0), count.append(0)
+        if len(idx) <= leaf_size:
+            first[me], count[me] = len(order), len(idx)
+            order.extend(idx)
+            continue
+        axis = np.argmax(np.ptp(cent[idx], axis=0))
+        idx = idx[np.argsort(cent[idx, axis], kind="stable")]
+        half = len(idx) // 2
+        stack += [(idx[half:], me, 1), (idx[:half], me, 0)]
+    i32 = lambda x: np.asarray(x, np.int32)  # noqa: E731
+    return BVH(np.asarray(node_min, np.float32), np.asarray(node_max, np.float32), i32(left),
+               i32(right), i32(first), i32(count), i32(order), build_seconds=1e-9)
+
+
+def test_single_triangle_is_a_single_leaf():
+    tris = soup(1)
+    bvh = build_bvh(tris)
+    assert len(bvh.left) == 1 and bvh.count[0] == 1 and bvh.depth() == 0
+    check_structure(bvh, tris)
+    check_hits(bvh, np.repeat(tris, 1, axis=0), n_rays=50)
+
+
+def test_few_triangles_fit_one_leaf():
+    tris = soup(3)
+    bvh = build_bvh(tris, max_leaf_size=4)
+    assert len(bvh.left) == 1 and bvh.count[0] == 3
+    check_structure(bvh, tris)
+
+
+def test_identical_triangles_terminate_by_median():
+    tris = np.repeat(soup(1), 1000, axis=0)
+    bvh = build_bvh(tris)
+    check_structure(bvh, tris)
+    assert bvh.depth() <= 10                # halving, not peeling one triangle per level
+    i, t = closest_hit(bvh, tris, *random_rays(tris, 50))
+    assert ((i == -1) | (i == 0)).all()     # the lowest index wins the tie
+
+
+def test_zero_area_triangles():
+    rng = np.random.default_rng(3)
+    points = np.repeat(rng.random((500, 1, 3)), 3, axis=1)          # all three vertices equal
+    a, b = rng.random((500, 1, 3)), rng.random((500, 1, 3))
+    segments = a + np.array([0.0, 0.5, 1.0])[None, :, None] * (b - a)  # collinear vertices
+    tris = np.concatenate([points, segments])
+    bvh = build_bvh(tris)
+    check_structure(bvh, tris)
+    i, _ = closest_hit(bvh, tris, *random_rays(tris, 50))
+    assert (i == -1).all()
+
+
+def test_flat_plane():
+    rng = np.random.default_rng(4)
+    xy = rng.random((2000, 1, 2)) * 10 + 0.2 * (rng.random((2000, 3, 2)) - 0.5)
+    tris = np.concatenate([xy, np.full((2000, 3, 1), 1.25)], axis=2)
+    bvh = build_bvh(tris)
+    check_structure(bvh, tris)
+    assert (bvh.node_min[:, 2] == bvh.node_max[:, 2]).all()        # 1.25 is exact in float32
+    check_hits(bvh, tris, n_rays=200)
+
+
+def test_huge_coordinates():
+    tris = soup(2000, size=0.01) + np.array([1e5, -2e5, 3e5])
+    bvh = build_bvh(tris)
+    check_structure(bvh, tris)
+    check_hits(bvh, tris, n_rays=200)
+
+
+def test_far_apart_clusters():
+    # Two clusters 1e5 m apart: float32 centroids inside each cluster collapse together.
+    tris = np.concatenate([soup(500, seed=5, size=1e-4) * 1e-3, soup(500, seed=6) + 1e5])
+    bvh = build_bvh(tris)
+    check_structure(bvh, tris)
+    check_hits(bvh, tris, n_rays=100)
+
+
+def test_bad_input_is_named():
+    with pytest.raises(InputError, match="shape"):
+        build_bvh(np.zeros((4, 3)))
+    with pytest.raises(InputError, match="shape"):
+        build_bvh(np.zeros((0, 3, 3)))
+    with pytest.raises(InputError, match="NaN"):
+        build_bvh(np.full((2, 3, 3), np.nan))
+    with pytest.raises(InputError, match="max_leaf_size"):
+        build_bvh(soup(10), max_leaf_size=9)
+
+
+def test_depth_and_cost_of_a_known_tree():
+    # Two unit cubes far apart: the root splits them, one subtree per cube.
+    tris = np.concatenate([_CUBE_FACES, _CUBE_FACES + [10.0, 0, 0]])
+    bvh = build_bvh(tris, max_leaf_size=8)
+    check_structure(bvh, tris, 8)
+    left, right = bvh.left[0], bvh.right[0]
+    halves = [set(bvh.order[bvh.first[c]:bvh.first[c] + bvh.count[c]]) for c in _leaves_under(bvh, left)]
+    assert set().union(*halves) in (set(range(12)), set(range(12, 24)))
+    assert bvh.depth() >= 2 and right > left
+    assert 1.0 < bvh.sah_cost() < 24.0
+
+
+def _leaves_under(bvh, node):
+    stack, out = [node], []
+    while stack:
+        k = stack.pop()
+        if bvh.left[k] < 0:
+            out.append(k)
+        else:
+            stack += [bvh.left[k], bvh.right[k]]
+    return out
