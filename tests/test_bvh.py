@@ -32,13 +32,17 @@ def cubes(n_cubes=2000, seed=1, box_m=5.0):
 
 
 def random_rays(tris, n_rays, seed=2):
-    """Rays from around the scene's box towards random points inside it."""
+    """Rays from around the scene's box: three in four aimed at a random point of a random
+    triangle (so they hit something), the rest at a random point of the box."""
     rng = np.random.default_rng(seed)
     lo, hi = tris.min(axis=(0, 1)), tris.max(axis=(0, 1))
     span = np.maximum(hi - lo, 1e-3)
     origins = lo - 0.2 * span + 1.4 * span * rng.random((n_rays, 3))
-    dirs = lo + span * rng.random((n_rays, 3)) - origins
-    return origins, dirs
+    w = rng.dirichlet(np.ones(3), n_rays)
+    targets = np.einsum("rk,rkc->rc", w, tris[rng.integers(0, len(tris), n_rays)])
+    aimed = rng.random(n_rays) < 0.75
+    targets[~aimed] = lo + span * rng.random(((~aimed).sum(), 3))
+    return origins, targets - origins
 
 
 def brute_force_hit(tris, origins, dirs, chunk=16):
@@ -146,9 +150,10 @@ def median_split_bvh(tris, leaf_size=4):
         idx = idx[np.argsort(cent[idx, axis], kind="stable")]
         half = len(idx) // 2
         stack += [(idx[half:], me, 1), (idx[:half], me, 0)]
-    i32 = lambda x: np.asarray(x, np.int32)  # noqa: E731
-    return BVH(np.asarray(node_min, np.float32), np.asarray(node_max, np.float32), i32(left),
-               i32(right), i32(first), i32(count), i32(order), build_seconds=1e-9)
+    f32_down = np.nextafter(np.asarray(node_min, np.float32), np.float32(-np.inf))
+    f32_up = np.nextafter(np.asarray(node_max, np.float32), np.float32(np.inf))
+    i32 = [np.asarray(x, np.int32) for x in (left, right, first, count, order)]
+    return BVH(f32_down, f32_up, *i32, build_seconds=1e-9)
 
 
 def test_single_triangle_is_a_single_leaf():
