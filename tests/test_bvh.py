@@ -96,11 +96,11 @@ def check_structure(bvh, tris, max_leaf_size=4):
     assert bvh.count[leaves].max() <= max(max_leaf_size, LEAF_CAP)
 
 
-def check_hits(bvh, tris, n_rays=300, seed=2):
+def check_hits(bvh, tris, n_rays=300, seed=2, min_hits=0.25):
     origins, dirs = random_rays(tris, n_rays, seed)
     i_bvh, t_bvh = closest_hit(bvh, tris, origins, dirs)
     i_ref, t_ref = brute_force_hit(tris, origins, dirs)
-    assert (i_ref >= 0).sum() > n_rays // 4, "test rays should mostly hit something"
+    assert (i_ref >= 0).mean() >= min_hits, "test rays should mostly hit something"
     np.testing.assert_array_equal(np.isfinite(t_bvh), np.isfinite(t_ref))
     hit = np.isfinite(t_ref)
     np.testing.assert_allclose(t_bvh[hit], t_ref[hit], rtol=1e-6)
@@ -188,8 +188,7 @@ def test_zero_area_triangles():
     tris = np.concatenate([points, segments])
     bvh = build_bvh(tris)
     check_structure(bvh, tris)
-    i, _ = closest_hit(bvh, tris, *random_rays(tris, 50))
-    assert (i == -1).all()
+    check_hits(bvh, tris, n_rays=100, min_hits=0)    # rounding leaves some segments hittable
 
 
 def test_flat_plane():
