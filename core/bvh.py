@@ -146,12 +146,12 @@ def build_bvh(triangles, max_leaf_size=4, n_bins=N_BINS):
     hi64 = np.maximum(np.maximum(tri[:, 0], tri[:, 1]), tri[:, 2])
     # Decisions in float32 relative to the scene's corner; the output boxes come from float64.
     origin = lo64.min(axis=0)
+    # Triangles stay in place, each knowing its node, in Morton order so that a node's
+    # triangles sit close in memory for the scattered reductions; finished ones are dropped.
+    tri_of = _morton_order((lo64 + hi64 - 2 * origin).T)
     data = np.empty((9, n), _F32)     # rows: box lo xyz, box hi xyz, centroid xyz
-    data[0:3], data[3:6] = (lo64 - origin).T, (hi64 - origin).T
+    data[0:3], data[3:6] = (lo64[tri_of] - origin).T, (hi64[tri_of] - origin).T
     data[6:9] = 0.5 * (data[0:3] + data[3:6])
-    # Triangles stay in place, each knowing its node; those in finished leaves are dropped.
-    tri_of = _morton_order(data[6:9])
-    data = np.take(data, tri_of, axis=1)
     node_of = np.zeros(n, np.int32)       # index into the level's active nodes
     leaf_of = np.zeros(n, np.int32)       # node id of the leaf each triangle ends in
     left = np.full(2 * n, -1, np.int32)
@@ -244,8 +244,8 @@ def build_bvh(triangles, max_leaf_size=4, n_bins=N_BINS):
         stop = node_of < 0
         if stop.any():
             leaf_of[tri_of[stop]] = slot_id[slot[stop]]
-            keep = ~stop
-            node_of, tri_of, data = node_of[keep], tri_of[keep], np.compress(keep, data, axis=1)
+            keep = np.flatnonzero(~stop)
+            node_of, tri_of, data = node_of[keep], tri_of[keep], np.take(data, keep, axis=1)
         # A child's centroids lie in its box and in the parent's centroid range.
         slot_clo = np.stack([np.maximum(act_clo, box[0:3]), np.maximum(act_clo, box[6:9])], axis=2)
         slot_chi = np.stack([np.minimum(act_chi, box[3:6]), np.minimum(act_chi, box[9:12])], axis=2)

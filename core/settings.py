@@ -9,6 +9,9 @@ from .errors import InputError
 from .spectrum import SpectralGrid
 
 SPECTRAL_STRATEGIES = ("auto", "full", "sampled")
+# A batch's 64-bit tallies hold 2^64 units = 2^32 photons' full power; at 2^26 photons a batch keeps
+# 64× headroom for the power gained by reweighting and roulette (a closure check catches the rest).
+MAX_BATCH_PHOTONS = 1 << 26
 MAX_SEED = 2**64 - 1
 
 
@@ -62,6 +65,7 @@ class TraceSettings:
             raise InputError("choose min_power (biased cut) or roulette (unbiased), not both")
         if spectral not in SPECTRAL_STRATEGIES:
             raise InputError(f"spectral must be one of {SPECTRAL_STRATEGIES}, got {spectral!r}")
+        batches = max(batches, -(-photons // MAX_BATCH_PHOTONS))
         if photons < batches:
             batches = max(2, photons) if photons >= 2 else 2
             if photons < 2:

@@ -1,0 +1,332 @@
+"""Bounding-volume hierarchy over triangles, built with the binned surface-area heuristic.
+
+The tree is what the GLSL light tracer walks: flat node arrays (node 0 is the root, nodes
+numbered level by level), leaves of 1..8 triangles, and float32 boxes rounded outward so that
+they contain the float64 triangles exactly.
+
+A node is split where the surface-area heuristic (SAH) cost ``C_t + (A_L N_L + A_R N_R) C_i / A``
+is least (Goldsmith & Salmon 1987, "Automatic creation of object hierarchies for ray tracing";
+MacDonald & Booth 1990, "Heuristics for ray tracing using space subdivision"), trying only the
+borders of equal-width centroid bins on each axis (Wald 2007, "On fast construction of
+SAH-based bounding volume hierarchies"). The build is pure numpy and runs one level at a time
+over all nodes of that level: each triangle knows its node, the boxes of all (bin, node) pairs
+come from one scattered ``ufunc.at`` per coordinate, and the sweep over bins is a short loop
+whose every step is a vector over the level's nodes. Geometry is in metres, as the scene is.
+"""
+
+from dataclasses import dataclass
+from time import perf_counter
+
+import numpy as np
+
+from .errors import InputError
+
+LEAF_CAP = 8          # the shader packs leaf counts 1..8
+N_BINS = 16           # Wald (2007) finds 16-32 bins as good as a full sweep
+MEDIAN_AFTER_LEVEL = 48   # deeper nodes split at the object median: bounds the traversal stack
+_F32 = np.float32
+
+
+def _half_area(lo, hi):
+    """Half the surface area of boxes whose xyz run along the first axis."""
+    d = hi - lo
+    return d[0] * d[1] + d[1] * d[2] + d[2] * d[0]
+
+
+def _sweep(ufunc, bins, step):
+    """Running ``ufunc`` along axis -2 (bins; the last axis is nodes), forward or backward.
+    A loop over the few bins, each step a vector over all nodes, beats ``ufunc.accumulate``."""
+    out = bins.copy()
+    order = range(1, out.shape[-2]) if step > 0 else range(out.shape[-2] - 2, -1, -1)
+    for i in order:
+        ufunc(out[..., i - step, :], out[..., i, :], out=out[..., i, :])
+    return out
+
+
+def _halve(lt, node_of, median, axis, n_left, cent):
+    """Send the first ``n_left`` triangles of each ``median`` node, ordered along its ``axis``
+    (ties in storage order), to the left: the fallback when binning cannot separate a node."""
+    idx = np.flatnonzero(median[node_of])
+    nodes = node_of[idx]
+    idx = idx[np.lexsort((cent[axis[nodes], idx], nodes))]
+    nodes = node_of[idx]
+    rank = np.arange(idx.size) - np.searchsorted(nodes, nodes)
+    lt[idx] = rank < n_left[nodes]
+
+
+def _morton_order(cent):
+    """Permutation sorting points (3, n), coordinates >= 0, along a 30-bit Morton curve."""
+    q = (cent * (1023.0 / max(float(cent.max()), 1e-30))).astype(np.uint32)
+    for shift, mask in ((16, 0x030000FF), (8, 0x0300F00F), (4, 0x030C30C3), (2, 0x09249249)):
+        q = (q | (q << shift)) & np.uint32(mask)
+    return np.argsort(q[0] | (q[1] << 1) | (q[2] << 2)).astype(np.int32)
+
+
+def _leaf_order(start):
+    """Permutation placing triangle i at ``start[i]`` + its rank among triangles of equal start
+    (a leaf holds at most 8): counting sort by claiming slots, one round per rank."""
+    order = np.full(start.size, -1, np.int32)
+    todo = np.arange(start.size, dtype=np.int32)
+    for rank in range(LEAF_CAP):
+        pos = start[todo] + rank
+        order[pos] = todo                  # of triangles aiming at one slot, one wins
+        todo = todo[order[pos] != todo]
+        if todo.size == 0:
+            break
+    return order
+
+
+def _round_down(x):
+    """float64 -> the largest float32 not above it (and ``_round_up``: the smallest not below)."""
+    f = x.astype(_F32)
+    return np.where(f > x, np.nextafter(f, _F32(-np.inf)), f)
+
+
+def _round_up(x):
+    f = x.astype(_F32)
+    return np.where(f < x, np.nextafter(f, _F32(np.inf)), f)
+
+
+@dataclass
+class BVH:
+    """Flat binary BVH: per node a float32 box; inner nodes name two children, leaves a run
+    ``order[first:first + count]`` of triangle indices (count 1..8, 0 for inner nodes)."""
+
+    node_min: np.ndarray   # (m, 3) float32, m
+    node_max: np.ndarray   # (m, 3) float32, m
+    left: np.ndarray       # (m,) int32, -1 for leaves
+    right: np.ndarray      # (m,) int32, -1 for leaves
+    first: np.ndarray      # (m,) int32
+    count: np.ndarray      # (m,) int32
+    order: np.ndarray      # (n,) int32 permutation of triangle indices
+    build_seconds: float = 0.0
+
+    def sah_cost(self):
+        """SAH cost with traversal and intersection cost 1, areas relative to the root's
+        (Goldsmith & Salmon 1987): the expected number of node visits plus triangle tests of
+        a random ray that hits the root box. A root box of zero area counts every box as 1."""
+        area = _half_area(self.node_min.T.astype(np.float64), self.node_max.T.astype(np.float64))
+        rel = area / area[0] if area[0] > 0 else np.ones_like(area)
+        inner = self.left >= 0
+        return float(rel[inner].sum() + (rel * self.count)[~inner].sum())
+
+    def depth(self):
+        """Edges on the longest root-to-leaf path (0 when the root is a leaf)."""
+        depth, frontier = 0, np.zeros(1, np.int64)
+        while True:
+            inner = frontier[self.left[frontier] >= 0]
+            if inner.size == 0:
+                return depth
+            frontier = np.concatenate([self.left[inner], self.right[inner]])
+            depth += 1
+
+
+def build_bvh(triangles, max_leaf_size=4, n_bins=N_BINS):
+    """Build a BVH over ``triangles``, an (n, 3, 3) array of vertex positions in metres.
+
+    Nodes of more than ``max_leaf_size`` triangles are split at the cheapest border between
+    ``n_bins`` centroid bins on any of the three axes (binned SAH, Wald 2007), unless they hold
+    at most 8 and the SAH rates a leaf no dearer. Where the bins cannot separate a node (all
+    centroids equal, or equal in float32) and below ``MEDIAN_AFTER_LEVEL`` levels, a node is
+    halved at the median of its widest axis, so every input terminates. ``n_bins`` drops to
+    about one bin per triangle of a typical node in the deep levels where nodes are small.
+    """
+    t_start = perf_counter()
+    tri = np.asarray(triangles, dtype=np.float64)
+    if tri.ndim != 3 or tri.shape[1:] != (3, 3) or tri.shape[0] < 1:
+        raise InputError(f"build_bvh: triangles must have shape (n, 3, 3) with n >= 1, got {tri.shape}")
+    if not np.isfinite(tri).all():
+        raise InputError("build_bvh: triangles hold NaN or infinite coordinates")
+    if not 1 <= int(max_leaf_size) <= LEAF_CAP:
+        raise InputError(f"build_bvh: max_leaf_size must be 1..{LEAF_CAP}, got {max_leaf_size}")
+    if not 2 <= int(n_bins) <= 64:
+        raise InputError(f"build_bvh: n_bins must be 2..64, got {n_bins}")
+    max_leaf, n_bins, n = int(max_leaf_size), int(n_bins), tri.shape[0]
+    lo64 = np.minimum(np.minimum(tri[:, 0], tri[:, 1]), tri[:, 2])
+    hi64 = np.maximum(np.maximum(tri[:, 0], tri[:, 1]), tri[:, 2])
+    # Decisions in float32 relative to the scene's corner; the output boxes come from float64.
+    origin = lo64.min(axis=0)
+    # Triangles stay in place, each knowing its node, in Morton order so that a node's
+    # triangles sit close in memory for the scattered reductions; finished ones are dropped.
+    tri_of = _morton_order((lo64 + hi64 - 2 * origin).T)
+    data = np.empty((9, n), _F32)     # rows: box lo xyz, box hi xyz, centroid xyz
+    data[0:3], data[3:6] = (lo64[tri_of] - origin).T, (hi64[tri_of] - origin).T
+    data[6:9] = 0.5 * (data[0:3] + data[3:6])
+    node_of = np.zeros(n, np.int32)       # index into the level's active nodes
+    leaf_of = np.zeros(n, np.int32)       # node id of the leaf each triangle ends in
+    left = np.full(2 * n, -1, np.int32)
+    right = np.full(2 * n, -1, np.int32)
+    first = np.zeros(2 * n, np.int32)
+    count = np.zeros(2 * n, np.int32)
+    inner_levels, next_id, level = [], 1, 0
+    # Active nodes (more than max_leaf triangles): id, start in order, count, centroid range.
+    act_id, act_first, act_cnt = np.zeros(1, np.int32), np.zeros(1, np.int32), np.array([n], np.int32)
+    act_clo, act_chi = data[6:9].min(axis=1, keepdims=True), data[6:9].max(axis=1, keepdims=True)
+    if n <= max_leaf:
+        count[0], act_id = n, act_id[:0]
+    while act_id.size:
+        n_act, total = act_id.size, node_of.size
+        t_lo, t_hi, t_c = data[0:3], data[3:6], data[6:9]
+        k = int(min(n_bins, max(4, 2 ** np.ceil(np.log2(np.median(act_cnt))))))
+        ext = act_chi - act_clo
+        scale = np.where(ext > 0, k * (1 - 1e-5) / np.maximum(ext, 1e-30), 0).astype(_F32)
+        bins = np.empty((3, total), np.int8)
+        node_p = node_of.astype(np.intp)
+        blo, bhi = np.empty((3, k * n_act), _F32), np.empty((3, k * n_act), _F32)
+        best_cost = np.full(n_act, np.inf, _F32)
+        best_axis, best_bin, best_nl = (np.zeros(n_act, np.int32) for _ in range(3))
+        # Children's boxes under the best split so far; they bound the children's centroids.
+        box = np.concatenate([act_clo, act_chi, act_clo, act_chi])
+        cols = np.arange(n_act)
+        ax = np.argmax(ext, axis=0)
+        for a in range(1):
+            tcs = np.take(t_c.ravel(), ax[node_of] * total + np.arange(total))
+            f = tcs - act_clo[ax, cols][node_of]
+            f *= scale[ax, cols][node_of]
+            key = np.clip(f, 0, k - 1, out=f).astype(np.intp)
+            bins[0] = key; bins[1] = key; bins[2] = key
+            key *= n_act
+            key += node_p                   # bin-major: the sweep runs along rows
+            cnt = np.bincount(key, minlength=k * n_act).reshape(k, n_act)
+            blo.fill(np.inf)
+            bhi.fill(-np.inf)
+            for c in range(3):
+                np.minimum.at(blo[c], key, t_lo[c])
+                np.maximum.at(bhi[c], key, t_hi[c])
+            b_lo, b_hi = blo.reshape(3, k, n_act), bhi.reshape(3, k, n_act)
+            pre_lo, pre_hi = _sweep(np.minimum, b_lo, 1), _sweep(np.maximum, b_hi, 1)
+            suf_lo, suf_hi = _sweep(np.minimum, b_lo, -1), _sweep(np.maximum, b_hi, -1)
+            # Split after bin j: left = bins 0..j, right = bins j+1..; both must hold triangles.
+            nl = _sweep(np.add, cnt, 1)[:-1]
+            with np.errstate(invalid="ignore"):
+                cost = (_half_area(pre_lo[:, :-1], pre_hi[:, :-1]) * nl
+                        + _half_area(suf_lo[:, 1:], suf_hi[:, 1:]) * (act_cnt - nl))
+            cost[(nl == 0) | (nl == act_cnt)] = np.inf
+            j = np.argmin(cost, axis=0)
+            better = np.flatnonzero(cost[j, cols] < best_cost)
+            jb = j[better]
+            best_cost[better], best_axis[better], best_bin[better] = cost[jb, better], ax[better], jb
+            best_nl[better] = nl[jb, better]
+            box[:, better] = np.concatenate([pre_lo[:, jb, better], pre_hi[:, jb, better],
+                                             suf_lo[:, jb + 1, better], suf_hi[:, jb + 1, better]])
+            if a == 0:
+                node_area = _half_area(pre_lo[:, -1], pre_hi[:, -1])
+        # Leaf when the SAH says so (C_t = C_i = 1); median split where bins could not separate.
+        split_cost = 1.0 + best_cost / np.where(node_area > 0, node_area, 1)
+        median = ~np.isfinite(best_cost) | (level >= MEDIAN_AFTER_LEVEL)
+        is_leaf = (act_cnt <= LEAF_CAP) & (median | (act_cnt <= split_cost))
+        median &= ~is_leaf
+        best_nl[median], best_axis[median] = act_cnt[median] // 2, np.argmax(ext[:, median], axis=0)
+        best_nl[is_leaf], best_bin[is_leaf] = act_cnt[is_leaf], k
+        box[:, median] = np.concatenate([act_clo, act_chi, act_clo, act_chi])[:, median]
+        lt = np.take(bins.ravel(), best_axis[node_of] * total + np.arange(total, dtype=np.int32))
+        lt = lt <= best_bin[node_of]
+        if median.any():
+            _halve(lt, node_of, median, best_axis, best_nl, t_c)
+        # Two slots per node: the children of a split node, or the leaf itself and nothing.
+        split = np.flatnonzero(~is_leaf)
+        split_ids = next_id + 2 * np.arange(split.size, dtype=np.int32)
+        next_id += 2 * split.size
+        left[act_id[split]], right[act_id[split]] = split_ids, split_ids + 1
+        inner_levels.append(act_id[split])
+        slot_cnt = np.stack([best_nl, act_cnt - best_nl], axis=1).ravel()
+        slot_first = np.stack([act_first, act_first + best_nl], axis=1).ravel()
+        slot_id = np.zeros(2 * n_act, np.int32)
+        slot_id[2 * split], slot_id[2 * split + 1] = split_ids, split_ids + 1
+        slot_id[2 * np.flatnonzero(is_leaf)] = act_id[is_leaf]
+        slot_on = slot_cnt > max_leaf
+        slot_on[2 * np.flatnonzero(is_leaf)] = False
+        done = np.flatnonzero(~slot_on & (slot_cnt > 0))
+        first[slot_id[done]], count[slot_id[done]] = slot_first[done], slot_cnt[done]
+        nxt = np.flatnonzero(slot_on)
+        slot_next = np.full(2 * n_act, -1, np.int32)
+        slot_next[nxt] = np.arange(nxt.size, dtype=np.int32)
+        slot = 2 * node_of + ~lt
+        node_of = slot_next[slot]
+        stop = node_of < 0
+        if stop.any():
+            leaf_of[tri_of[stop]] = slot_id[slot[stop]]
+            keep = np.flatnonzero(~stop)
+            node_of, tri_of, data = node_of[keep], tri_of[keep], np.take(data, keep, axis=1)
+        # A child's centroids lie in its box and in the parent's centroid range.
+        slot_clo = np.stack([np.maximum(act_clo, box[0:3]), np.maximum(act_clo, box[6:9])], axis=2)
+        slot_chi = np.stack([np.minimum(act_chi, box[3:6]), np.minimum(act_chi, box[9:12])], axis=2)
+        act_clo, act_chi = slot_clo.reshape(3, -1)[:, nxt], slot_chi.reshape(3, -1)[:, nxt]
+        act_id, act_first, act_cnt = slot_id[nxt], slot_first[nxt], slot_cnt[nxt]
+        level += 1
+
+    order = _leaf_order(first[leaf_of])
+    m = next_id
+    left, right, first, count = left[:m], right[:m], first[:m], count[:m]
+    node_min, node_max = np.empty((m, 3), _F32), np.empty((m, 3), _F32)
+    leaves = np.flatnonzero(count > 0)
+    box_lo, box_hi = np.full((3, m), np.inf), np.full((3, m), -np.inf)
+    for c in range(3):
+        np.minimum.at(box_lo[c], leaf_of, lo64[:, c])
+        np.maximum.at(box_hi[c], leaf_of, hi64[:, c])
+    node_min[leaves], node_max[leaves] = _round_down(box_lo[:, leaves].T), _round_up(box_hi[:, leaves].T)
+    for ids in reversed(inner_levels):
+        node_min[ids] = np.minimum(node_min[left[ids]], node_min[right[ids]])
+        node_max[ids] = np.maximum(node_max[left[ids]], node_max[right[ids]])
+    return BVH(node_min, node_max, left, right, first, count, order, perf_counter() - t_start)
+
+
+def _dot(a, b):
+    return a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1] + a[..., 2] * b[..., 2]
+
+
+def ray_triangle_t(tri, origins, dirs):
+    """Möller & Trumbore (1997) ray-triangle test, elementwise over broadcast rows of ``tri``
+    (..., 3, 3), ``origins`` and ``dirs`` (..., 3): the distance t in units of |dir|, inf where
+    the ray misses (parallel, outside, or at t <= 0). Same inputs give bit-identical t."""
+    v0 = tri[..., 0, :]
+    e1, e2 = tri[..., 1, :] - v0, tri[..., 2, :] - v0
+    p = np.cross(dirs, e2)
+    det = _dot(e1, p)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inv = 1.0 / det
+        s = origins - v0
+        q = np.cross(s, e1)
+        u, v, t = _dot(s, p) * inv, _dot(dirs, q) * inv, _dot(e2, q) * inv
+        hit = (det != 0) & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 0)
+    return np.where(hit, t, np.inf)
+
+
+def closest_hit(bvh, triangles, origins, dirs):
+    """Nearest triangle along each ray by walking ``bvh``: the CPU reference for the shader.
+
+    All rays advance together, one tree level per step, as (ray, node) pairs pruned by their
+    slab test and by the best t found so far. Returns (index (r,) int64, -1 on a miss;
+    t (r,) float64, inf on a miss); equal t goes to the lower index, as in a brute-force search.
+    """
+    tri = np.asarray(triangles, np.float64)
+    o, d = np.asarray(origins, np.float64), np.asarray(dirs, np.float64)
+    lo, hi = bvh.node_min.astype(np.float64), bvh.node_max.astype(np.float64)
+    best_t, best_i = np.full(len(o), np.inf), np.full(len(o), -1, np.int64)
+    with np.errstate(divide="ignore"):
+        inv = 1.0 / d
+    ray, node = np.arange(len(o)), np.zeros(len(o), np.int64)
+    while ray.size:
+        with np.errstate(invalid="ignore"):     # 0 * inf where a ray runs in a slab's plane
+            t0, t1 = (lo[node] - o[ray]) * inv[ray], (hi[node] - o[ray]) * inv[ray]
+        near = np.fmax.reduce(np.fmin(t0, t1), axis=1)
+        far = np.fmin.reduce(np.fmax(t0, t1), axis=1)
+        slack = 1e-9 * (1.0 + np.abs(far))      # keep grazing rays: boxes must never lose a hit
+        keep = (near <= far + slack) & (far >= 0) & (near <= best_t[ray] + slack)
+        ray, node = ray[keep], node[keep]
+        leaf = bvh.count[node] > 0
+        cnt = bvh.count[node[leaf]]
+        rays = np.repeat(ray[leaf], cnt)
+        pos = np.repeat(bvh.first[node[leaf]] - np.cumsum(cnt) + cnt, cnt) + np.arange(cnt.sum())
+        idx = bvh.order[pos].astype(np.int64)
+        t = ray_triangle_t(tri[idx], o[rays], d[rays])
+        srt = np.lexsort((idx, t, rays))
+        head = srt[np.r_[True, rays[srt][1:] != rays[srt][:-1]]] if srt.size else srt
+        r, t, idx = rays[head], t[head], idx[head]
+        better = (t < best_t[r]) | ((t == best_t[r]) & (idx < best_i[r]))
+        best_t[r[better]], best_i[r[better]] = t[better], idx[better]
+        inner = ~leaf
+        ray = np.concatenate([ray[inner], ray[inner]])
+        node = np.concatenate([bvh.left[node[inner]], bvh.right[node[inner]]]).astype(np.int64)
+    best_i[~np.isfinite(best_t)] = -1
+    return best_i, best_t
