@@ -43,6 +43,35 @@ def _sweep(ufunc, bins, step):
     return out
 
 
+def _bin_axis(data, a, node_p, clo, scale, act_cnt, k, bins_out):
+    """Binned SAH along axis ``a`` for all nodes of a level (Wald 2007): the cost of splitting
+    after each bin, (k - 1, nodes), the triangles left of each border, and the running boxes."""
+    n_act = act_cnt.size
+    f = data[6 + a] - clo[node_p]         # subtract first: precision far from the origin
+    f *= scale[node_p]
+    key = np.clip(f, 0, k - 1, out=f).astype(np.intp)
+    bins_out[:] = key
+    key *= n_act
+    key += node_p                         # bin-major, so that the sweep runs along rows
+    cnt = np.bincount(key, minlength=k * n_act).reshape(k, n_act)
+    blo, bhi = np.full((3, k * n_act), np.inf, _F32), np.full((3, k * n_act), -np.inf, _F32)
+    for s in range(0, key.size, 1 << 17):   # chunks: the keys stay in cache for all six
+        ks = key[s:s + (1 << 17)]
+        for c in range(3):
+            np.minimum.at(blo[c], ks, data[c, s:s + (1 << 17)])
+            np.maximum.at(bhi[c], ks, data[3 + c, s:s + (1 << 17)])
+    blo, bhi = blo.reshape(3, k, n_act), bhi.reshape(3, k, n_act)
+    pre_lo, pre_hi = _sweep(np.minimum, blo, 1), _sweep(np.maximum, bhi, 1)
+    suf_lo, suf_hi = _sweep(np.minimum, blo, -1), _sweep(np.maximum, bhi, -1)
+    # Split after bin j: left = bins 0..j, right = bins j+1..; both must hold triangles.
+    nl = _sweep(np.add, cnt, 1)[:-1]
+    with np.errstate(invalid="ignore"):
+        cost = (_half_area(pre_lo[:, :-1], pre_hi[:, :-1]) * nl
+                + _half_area(suf_lo[:, 1:], suf_hi[:, 1:]) * (act_cnt - nl))
+    cost[(nl == 0) | (nl == act_cnt)] = np.inf
+    return cost, nl, pre_lo, pre_hi, suf_lo, suf_hi
+
+
 def _halve(lt, node_of, median, axis, n_left, cent):
     """Send the first ``n_left`` triangles of each ``median`` node, ordered along its ``axis``
     (ties in storage order), to the left: the fallback when binning cannot separate a node."""
@@ -62,29 +91,10 @@ def _morton_order(cent):
     return np.argsort(q[0] | (q[1] << 1) | (q[2] << 2)).astype(np.int32)
 
 
-def _leaf_order(start):
-    """Permutation placing triangle i at ``start[i]`` + its rank among triangles of equal start
-    (a leaf holds at most 8): counting sort by claiming slots, one round per rank."""
-    order = np.full(start.size, -1, np.int32)
-    todo = np.arange(start.size, dtype=np.int32)
-    for rank in range(LEAF_CAP):
-        pos = start[todo] + rank
-        order[pos] = todo                  # of triangles aiming at one slot, one wins
-        todo = todo[order[pos] != todo]
-        if todo.size == 0:
-            break
-    return order
-
-
-def _round_down(x):
-    """float64 -> the largest float32 not above it (and ``_round_up``: the smallest not below)."""
+def _round_out(x, toward):
+    """float64 -> float32 rounded toward -inf or +inf, so that boxes only ever grow."""
     f = x.astype(_F32)
-    return np.where(f > x, np.nextafter(f, _F32(-np.inf)), f)
-
-
-def _round_up(x):
-    f = x.astype(_F32)
-    return np.where(f < x, np.nextafter(f, _F32(np.inf)), f)
+    return np.where(f > x if toward < 0 else f < x, np.nextafter(f, _F32(toward)), f)
 
 
 @dataclass
@@ -92,8 +102,8 @@ class BVH:
     """Flat binary BVH: per node a float32 box; inner nodes name two children, leaves a run
     ``order[first:first + count]`` of triangle indices (count 1..8, 0 for inner nodes)."""
 
-    node_min: np.ndarray   # (m, 3) float32, m
-    node_max: np.ndarray   # (m, 3) float32, m
+    node_min: np.ndarray   # (m, 3) float32, metres
+    node_max: np.ndarray   # (m, 3) float32, metres
     left: np.ndarray       # (m,) int32, -1 for leaves
     right: np.ndarray      # (m,) int32, -1 for leaves
     first: np.ndarray      # (m,) int32
@@ -112,13 +122,11 @@ class BVH:
 
     def depth(self):
         """Edges on the longest root-to-leaf path (0 when the root is a leaf)."""
-        depth, frontier = 0, np.zeros(1, np.int64)
-        while True:
-            inner = frontier[self.left[frontier] >= 0]
-            if inner.size == 0:
-                return depth
-            frontier = np.concatenate([self.left[inner], self.right[inner]])
-            depth += 1
+        depth, inner = 0, np.flatnonzero(self.left[:1] >= 0)
+        while inner.size:
+            depth, nodes = depth + 1, np.concatenate([self.left[inner], self.right[inner]])
+            inner = nodes[self.left[nodes] >= 0]
+        return depth
 
 
 def build_bvh(triangles, max_leaf_size=4, n_bins=N_BINS):
@@ -134,7 +142,7 @@ def build_bvh(triangles, max_leaf_size=4, n_bins=N_BINS):
     t_start = perf_counter()
     tri = np.asarray(triangles, dtype=np.float64)
     if tri.ndim != 3 or tri.shape[1:] != (3, 3) or tri.shape[0] < 1:
-        raise InputError(f"build_bvh: triangles must have shape (n, 3, 3) with n >= 1, got {tri.shape}")
+        raise InputError(f"build_bvh: triangles must have shape (n, 3, 3), n >= 1, not {tri.shape}")
     if not np.isfinite(tri).all():
         raise InputError("build_bvh: triangles hold NaN or infinite coordinates")
     if not 1 <= int(max_leaf_size) <= LEAF_CAP:
@@ -160,46 +168,25 @@ def build_bvh(triangles, max_leaf_size=4, n_bins=N_BINS):
     count = np.zeros(2 * n, np.int32)
     inner_levels, next_id, level = [], 1, 0
     # Active nodes (more than max_leaf triangles): id, start in order, count, centroid range.
-    act_id, act_first, act_cnt = np.zeros(1, np.int32), np.zeros(1, np.int32), np.array([n], np.int32)
+    act_id, act_first, act_cnt = np.zeros(1, np.int32), np.zeros(1, np.int32), np.int32([n])
     act_clo, act_chi = data[6:9].min(axis=1, keepdims=True), data[6:9].max(axis=1, keepdims=True)
     if n <= max_leaf:
         count[0], act_id = n, act_id[:0]
     while act_id.size:
         n_act, total = act_id.size, node_of.size
-        t_lo, t_hi, t_c = data[0:3], data[3:6], data[6:9]
         k = int(min(n_bins, max(4, 2 ** np.ceil(np.log2(np.median(act_cnt))))))
         ext = act_chi - act_clo
         scale = np.where(ext > 0, k * (1 - 1e-5) / np.maximum(ext, 1e-30), 0).astype(_F32)
         bins = np.empty((3, total), np.int8)
         node_p = node_of.astype(np.intp)
-        blo, bhi = np.empty((3, k * n_act), _F32), np.empty((3, k * n_act), _F32)
         best_cost = np.full(n_act, np.inf, _F32)
         best_axis, best_bin, best_nl = (np.zeros(n_act, np.int32) for _ in range(3))
         # Children's boxes under the best split so far; they bound the children's centroids.
         box = np.concatenate([act_clo, act_chi, act_clo, act_chi])
         cols = np.arange(n_act)
         for a in range(3):
-            f = t_c[a] - act_clo[a][node_of]       # subtract first: far from the origin
-            f *= scale[a][node_of]
-            key = np.clip(f, 0, k - 1, out=f).astype(np.intp)
-            bins[a] = key
-            key *= n_act
-            key += node_p                   # bin-major: the sweep runs along rows
-            cnt = np.bincount(key, minlength=k * n_act).reshape(k, n_act)
-            blo.fill(np.inf)
-            bhi.fill(-np.inf)
-            for c in range(3):
-                np.minimum.at(blo[c], key, t_lo[c])
-                np.maximum.at(bhi[c], key, t_hi[c])
-            b_lo, b_hi = blo.reshape(3, k, n_act), bhi.reshape(3, k, n_act)
-            pre_lo, pre_hi = _sweep(np.minimum, b_lo, 1), _sweep(np.maximum, b_hi, 1)
-            suf_lo, suf_hi = _sweep(np.minimum, b_lo, -1), _sweep(np.maximum, b_hi, -1)
-            # Split after bin j: left = bins 0..j, right = bins j+1..; both must hold triangles.
-            nl = _sweep(np.add, cnt, 1)[:-1]
-            with np.errstate(invalid="ignore"):
-                cost = (_half_area(pre_lo[:, :-1], pre_hi[:, :-1]) * nl
-                        + _half_area(suf_lo[:, 1:], suf_hi[:, 1:]) * (act_cnt - nl))
-            cost[(nl == 0) | (nl == act_cnt)] = np.inf
+            cost, nl, pre_lo, pre_hi, suf_lo, suf_hi = _bin_axis(
+                data, a, node_p, act_clo[a], scale[a], act_cnt, k, bins[a])
             j = np.argmin(cost, axis=0)
             better = np.flatnonzero(cost[j, cols] < best_cost)
             jb = j[better]
@@ -214,13 +201,14 @@ def build_bvh(triangles, max_leaf_size=4, n_bins=N_BINS):
         median = ~np.isfinite(best_cost) | (level >= MEDIAN_AFTER_LEVEL)
         is_leaf = (act_cnt <= LEAF_CAP) & (median | (act_cnt <= split_cost))
         median &= ~is_leaf
-        best_nl[median], best_axis[median] = act_cnt[median] // 2, np.argmax(ext[:, median], axis=0)
+        best_nl[median] = act_cnt[median] // 2
+        best_axis[median] = np.argmax(ext[:, median], axis=0)
         best_nl[is_leaf], best_bin[is_leaf] = act_cnt[is_leaf], k
         box[:, median] = np.concatenate([act_clo, act_chi, act_clo, act_chi])[:, median]
         lt = np.take(bins.ravel(), best_axis[node_of] * total + np.arange(total, dtype=np.int32))
         lt = lt <= best_bin[node_of]
         if median.any():
-            _halve(lt, node_of, median, best_axis, best_nl, t_c)
+            _halve(lt, node_of, median, best_axis, best_nl, data[6:9])
         # Two slots per node: the children of a split node, or the leaf itself and nothing.
         split = np.flatnonzero(~is_leaf)
         split_ids = next_id + 2 * np.arange(split.size, dtype=np.int32)
@@ -253,7 +241,7 @@ def build_bvh(triangles, max_leaf_size=4, n_bins=N_BINS):
         act_id, act_first, act_cnt = slot_id[nxt], slot_first[nxt], slot_cnt[nxt]
         level += 1
 
-    order = _leaf_order(first[leaf_of])
+    order = np.argsort(first[leaf_of], kind="stable").astype(np.int32)
     m = next_id
     left, right, first, count = left[:m], right[:m], first[:m], count[:m]
     node_min, node_max = np.empty((m, 3), _F32), np.empty((m, 3), _F32)
@@ -262,7 +250,8 @@ def build_bvh(triangles, max_leaf_size=4, n_bins=N_BINS):
     for c in range(3):
         np.minimum.at(box_lo[c], leaf_of, lo64[:, c])
         np.maximum.at(box_hi[c], leaf_of, hi64[:, c])
-    node_min[leaves], node_max[leaves] = _round_down(box_lo[:, leaves].T), _round_up(box_hi[:, leaves].T)
+    node_min[leaves] = _round_out(box_lo[:, leaves].T, -np.inf)
+    node_max[leaves] = _round_out(box_hi[:, leaves].T, np.inf)
     for ids in reversed(inner_levels):
         node_min[ids] = np.minimum(node_min[left[ids]], node_min[right[ids]])
         node_max[ids] = np.maximum(node_max[left[ids]], node_max[right[ids]])
@@ -326,5 +315,4 @@ def closest_hit(bvh, triangles, origins, dirs):
         inner = ~leaf
         ray = np.concatenate([ray[inner], ray[inner]])
         node = np.concatenate([bvh.left[node[inner]], bvh.right[node[inner]]]).astype(np.int64)
-    best_i[~np.isfinite(best_t)] = -1
     return best_i, best_t

@@ -71,12 +71,14 @@ def check_structure(bvh, tris, max_leaf_size=4):
     # A tree: every node but the root is the child of exactly one node, and all are reachable.
     children = np.concatenate([bvh.left[inner], bvh.right[inner]])
     assert (np.bincount(children, minlength=m) == np.r_[0, np.ones(m - 1)]).all()
-    seen, frontier = 1, np.array([0])
-    while frontier.size:
+    seen, frontier, levels = 1, np.array([0]), 0
+    while True:
         frontier = frontier[bvh.left[frontier] >= 0]
+        if not frontier.size:
+            break
         frontier = np.concatenate([bvh.left[frontier], bvh.right[frontier]])
-        seen += frontier.size
-    assert seen == m
+        seen, levels = seen + frontier.size, levels + 1
+    assert seen == m and bvh.depth() == levels
     # Children inside parents.
     parents = np.flatnonzero(inner)
     for child in (bvh.left[parents], bvh.right[parents]):
@@ -125,8 +127,10 @@ def test_cube_scene_hits_and_sah_beats_median_split():
     check_hits(bvh, tris, n_rays=300)
     median = median_split_bvh(tris)
     check_structure(median, tris)
-    # A single leaf costs n; the object-median tree is what binning must clearly beat.
+    # A single leaf costs n; the object-median tree is what binning must clearly beat, and
+    # 16 bins must beat 2 (a split at the middle of the centroid range).
     assert bvh.sah_cost() < 0.75 * median.sah_cost() < 0.01 * len(tris)
+    assert bvh.sah_cost() < 0.95 * build_bvh(tris, n_bins=2).sah_cost()
 
 
 def median_split_bvh(tris, leaf_size=4):
@@ -161,7 +165,7 @@ def test_single_triangle_is_a_single_leaf():
     bvh = build_bvh(tris)
     assert len(bvh.left) == 1 and bvh.count[0] == 1 and bvh.depth() == 0
     check_structure(bvh, tris)
-    check_hits(bvh, np.repeat(tris, 1, axis=0), n_rays=50)
+    check_hits(bvh, tris, n_rays=50)
 
 
 def test_few_triangles_fit_one_leaf():
@@ -227,24 +231,19 @@ def test_bad_input_is_named():
         build_bvh(soup(10), max_leaf_size=9)
 
 
-def test_depth_and_cost_of_a_known_tree():
-    # Two unit cubes far apart: the root splits them, one subtree per cube.
+def test_two_far_cubes_split_at_the_root():
     tris = np.concatenate([_CUBE_FACES, _CUBE_FACES + [10.0, 0, 0]])
     bvh = build_bvh(tris, max_leaf_size=8)
     check_structure(bvh, tris, 8)
-    left, right = bvh.left[0], bvh.right[0]
-    halves = [set(bvh.order[bvh.first[c]:bvh.first[c] + bvh.count[c]]) for c in _leaves_under(bvh, left)]
-    assert set().union(*halves) in (set(range(12)), set(range(12, 24)))
-    assert bvh.depth() >= 2 and right > left
-    assert 1.0 < bvh.sah_cost() < 24.0
+    boxes = {tuple(bvh.node_min[c]) + tuple(bvh.node_max[c]) for c in (bvh.left[0], bvh.right[0])}
+    assert boxes == {(0, 0, 0, 1, 1, 1), (10, 0, 0, 11, 1, 1)}
 
 
-def _leaves_under(bvh, node):
-    stack, out = [node], []
-    while stack:
-        k = stack.pop()
-        if bvh.left[k] < 0:
-            out.append(k)
-        else:
-            stack += [bvh.left[k], bvh.right[k]]
-    return out
+def test_sah_cost_of_hand_made_trees():
+    # Root [0,2]x[0,1]x[0,1] (half area 5) over two unit-cube leaves (3) of one triangle each.
+    f32, i32 = (lambda x: np.array(x, np.float32)), (lambda x: np.array(x, np.int32))
+    bvh = BVH(f32([[0, 0, 0], [0, 0, 0], [1, 0, 0]]), f32([[2, 1, 1], [1, 1, 1], [2, 1, 1]]),
+              i32([1, -1, -1]), i32([2, -1, -1]), i32([0, 0, 1]), i32([0, 1, 1]), i32([0, 1]))
+    assert bvh.sah_cost() == pytest.approx(1 + 2 * 3 / 5)
+    assert bvh.depth() == 1
+    assert build_bvh(soup(3)).sah_cost() == pytest.approx(3.0)    # one leaf of three
