@@ -22,21 +22,26 @@ import numpy as np
 from .errors import InputError
 
 LEAF_CAP = 8          # the shader packs leaf counts 1..8
-N_BINS = 16           # Wald (2007) finds 16-32 bins as good as a full sweep
+N_BINS = 16           # Wald (2007): 16-32 bins come close to a full SAH sweep
 MEDIAN_AFTER_LEVEL = 48   # deeper nodes split at the object median: bounds the traversal stack
 _F32 = np.float32
+_CHUNK = 1 << 17
 
 
 def _half_area(lo, hi):
     """Half the surface area of boxes whose xyz run along the first axis."""
     d = hi - lo
-    return d[0] * d[1] + d[1] * d[2] + d[2] * d[0]
+    area = d[0] + d[2]
+    area *= d[1]
+    area += d[0] * d[2]
+    return area
 
 
-def _sweep(ufunc, bins, step):
-    """Running ``ufunc`` along axis -2 (bins; the last axis is nodes), forward or backward.
-    A loop over the few bins, each step a vector over all nodes, beats ``ufunc.accumulate``."""
-    out = bins.copy()
+def _sweep(ufunc, bins, step, out=None):
+    """Running ``ufunc`` along axis -2 (bins; the last axis is nodes), forward or backward,
+    into ``out`` (a copy unless ``out`` is ``bins``). A loop over the few bins, each step a
+    vector over all nodes, beats ``ufunc.accumulate`` on a middle axis."""
+    out = bins.copy() if out is None else out
     order = range(1, out.shape[-2]) if step > 0 else range(out.shape[-2] - 2, -1, -1)
     for i in order:
         ufunc(out[..., i - step, :], out[..., i, :], out=out[..., i, :])
@@ -53,21 +58,21 @@ def _bin_axis(data, a, node_p, clo, scale, act_cnt, k, bins_out):
     bins_out[:] = key
     key *= n_act
     key += node_p                         # bin-major, so that the sweep runs along rows
-    cnt = np.bincount(key, minlength=k * n_act).reshape(k, n_act)
+    cnt = np.bincount(key, minlength=k * n_act).astype(np.int32).reshape(k, n_act)
     blo, bhi = np.full((3, k * n_act), np.inf, _F32), np.full((3, k * n_act), -np.inf, _F32)
-    for s in range(0, key.size, 1 << 17):   # chunks: the keys stay in cache for all six
-        ks = key[s:s + (1 << 17)]
+    for s in range(0, key.size, _CHUNK):   # in chunks, the keys stay in cache for all six
+        part = slice(s, s + _CHUNK)
         for c in range(3):
-            np.minimum.at(blo[c], ks, data[c, s:s + (1 << 17)])
-            np.maximum.at(bhi[c], ks, data[3 + c, s:s + (1 << 17)])
+            np.minimum.at(blo[c], key[part], data[c, part])
+            np.maximum.at(bhi[c], key[part], data[3 + c, part])
     blo, bhi = blo.reshape(3, k, n_act), bhi.reshape(3, k, n_act)
     pre_lo, pre_hi = _sweep(np.minimum, blo, 1), _sweep(np.maximum, bhi, 1)
-    suf_lo, suf_hi = _sweep(np.minimum, blo, -1), _sweep(np.maximum, bhi, -1)
+    suf_lo, suf_hi = _sweep(np.minimum, blo, -1, blo), _sweep(np.maximum, bhi, -1, bhi)
     # Split after bin j: left = bins 0..j, right = bins j+1..; both must hold triangles.
     nl = _sweep(np.add, cnt, 1)[:-1]
     with np.errstate(invalid="ignore"):
-        cost = (_half_area(pre_lo[:, :-1], pre_hi[:, :-1]) * nl
-                + _half_area(suf_lo[:, 1:], suf_hi[:, 1:]) * (act_cnt - nl))
+        cost = _half_area(pre_lo[:, :-1], pre_hi[:, :-1]) * nl.astype(_F32)
+        cost += _half_area(suf_lo[:, 1:], suf_hi[:, 1:]) * (act_cnt - nl).astype(_F32)
     cost[(nl == 0) | (nl == act_cnt)] = np.inf
     return cost, nl, pre_lo, pre_hi, suf_lo, suf_hi
 
@@ -143,8 +148,8 @@ def build_bvh(triangles, max_leaf_size=4, n_bins=N_BINS):
     tri = np.asarray(triangles, dtype=np.float64)
     if tri.ndim != 3 or tri.shape[1:] != (3, 3) or tri.shape[0] < 1:
         raise InputError(f"build_bvh: triangles must have shape (n, 3, 3), n >= 1, not {tri.shape}")
-    if not np.isfinite(tri).all():
-        raise InputError("build_bvh: triangles hold NaN or infinite coordinates")
+    if not (np.abs(tri) < 1e37).all():    # also catches NaN; float32 boxes must stay finite
+        raise InputError("build_bvh: triangles hold NaN, infinite or |x| >= 1e37 m coordinates")
     if not 1 <= int(max_leaf_size) <= LEAF_CAP:
         raise InputError(f"build_bvh: max_leaf_size must be 1..{LEAF_CAP}, got {max_leaf_size}")
     if not 2 <= int(n_bins) <= 64:
@@ -152,20 +157,21 @@ def build_bvh(triangles, max_leaf_size=4, n_bins=N_BINS):
     max_leaf, n_bins, n = int(max_leaf_size), int(n_bins), tri.shape[0]
     lo64 = np.minimum(np.minimum(tri[:, 0], tri[:, 1]), tri[:, 2])
     hi64 = np.maximum(np.maximum(tri[:, 0], tri[:, 1]), tri[:, 2])
-    # Decisions in float32 relative to the scene's corner; the output boxes come from float64.
+    # Decisions in float32 within the scene's box; the output boxes come from float64.
     origin = lo64.min(axis=0)
     # Triangles stay in place, each knowing its node, in Morton order so that a node's
     # triangles sit close in memory for the scattered reductions; finished ones are dropped.
     tri_of = _morton_order((lo64 + hi64 - 2 * origin).T)
     data = np.empty((9, n), _F32)     # rows: box lo xyz, box hi xyz, centroid xyz
-    data[0:3], data[3:6] = (lo64[tri_of] - origin).T, (hi64[tri_of] - origin).T
+    unit = 1.0 / max(float((hi64 - origin).max()), 1e-300)    # scene box -> [0, 1]^3
+    for c in range(3):
+        data[c] = ((lo64[:, c] - origin[c]) * unit)[tri_of]
+        data[3 + c] = ((hi64[:, c] - origin[c]) * unit)[tri_of]
     data[6:9] = 0.5 * (data[0:3] + data[3:6])
     node_of = np.zeros(n, np.int32)       # index into the level's active nodes
     leaf_of = np.zeros(n, np.int32)       # node id of the leaf each triangle ends in
-    left = np.full(2 * n, -1, np.int32)
-    right = np.full(2 * n, -1, np.int32)
-    first = np.zeros(2 * n, np.int32)
-    count = np.zeros(2 * n, np.int32)
+    left, right = np.full((2, 2 * n), -1, np.int32)     # at most 2n - 1 nodes
+    first, count = np.zeros((2, 2 * n), np.int32)
     inner_levels, next_id, level = [], 1, 0
     # Active nodes (more than max_leaf triangles): id, start in order, count, centroid range.
     act_id, act_first, act_cnt = np.zeros(1, np.int32), np.zeros(1, np.int32), np.int32([n])
@@ -217,11 +223,9 @@ def build_bvh(triangles, max_leaf_size=4, n_bins=N_BINS):
         inner_levels.append(act_id[split])
         slot_cnt = np.stack([best_nl, act_cnt - best_nl], axis=1).ravel()
         slot_first = np.stack([act_first, act_first + best_nl], axis=1).ravel()
-        slot_id = np.zeros(2 * n_act, np.int32)
+        slot_id = np.repeat(act_id, 2)
         slot_id[2 * split], slot_id[2 * split + 1] = split_ids, split_ids + 1
-        slot_id[2 * np.flatnonzero(is_leaf)] = act_id[is_leaf]
-        slot_on = slot_cnt > max_leaf
-        slot_on[2 * np.flatnonzero(is_leaf)] = False
+        slot_on = (slot_cnt > max_leaf) & np.repeat(~is_leaf, 2)
         done = np.flatnonzero(~slot_on & (slot_cnt > 0))
         first[slot_id[done]], count[slot_id[done]] = slot_first[done], slot_cnt[done]
         nxt = np.flatnonzero(slot_on)
@@ -241,9 +245,9 @@ def build_bvh(triangles, max_leaf_size=4, n_bins=N_BINS):
         act_id, act_first, act_cnt = slot_id[nxt], slot_first[nxt], slot_cnt[nxt]
         level += 1
 
-    order = np.argsort(first[leaf_of], kind="stable").astype(np.int32)
+    order = np.argsort(first[leaf_of]).astype(np.int32)   # any order within a leaf
     m = next_id
-    left, right, first, count = left[:m], right[:m], first[:m], count[:m]
+    left, right, first, count = (x[:m].copy() for x in (left, right, first, count))
     node_min, node_max = np.empty((m, 3), _F32), np.empty((m, 3), _F32)
     leaves = np.flatnonzero(count > 0)
     box_lo, box_hi = np.full((3, m), np.inf), np.full((3, m), -np.inf)
