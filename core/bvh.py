@@ -25,7 +25,7 @@ LEAF_CAP = 8          # the shader packs leaf counts 1..8
 N_BINS = 16           # Wald (2007): 16-32 bins come close to a full SAH sweep
 MEDIAN_AFTER_LEVEL = 48   # deeper nodes split at the object median: bounds the traversal stack
 _F32 = np.float32
-_CHUNK = 1 << 17
+_CHUNK = 1 << 17      # triangles per scattered reduction, so their keys stay in cache
 
 
 def _half_area(lo, hi):
@@ -118,8 +118,8 @@ class BVH:
 
     def sah_cost(self):
         """SAH cost with traversal and intersection cost 1, areas relative to the root's
-        (Goldsmith & Salmon 1987): the expected number of node visits plus triangle tests of
-        a random ray that hits the root box. A root box of zero area counts every box as 1."""
+        (Goldsmith & Salmon 1987): the expected node visits plus triangle tests, without early
+        exit, of a random ray that meets the root box. A root box of zero area counts all as 1."""
         area = _half_area(self.node_min.T.astype(np.float64), self.node_max.T.astype(np.float64))
         rel = area / area[0] if area[0] > 0 else np.ones_like(area)
         inner = self.left >= 0

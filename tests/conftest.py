@@ -6,19 +6,17 @@ from greenflux.gpu.context import get_context
 
 
 @pytest.fixture(scope="session")
-def gl():
+def gl_context():
     """The process's GreenFlux context. Fails, rather than skips, when none can be made: CI has
     llvmpipe, so a missing context is a real breakage."""
-    ctx = get_context()
-    assert ctx.error == "GL_NO_ERROR"
-    yield ctx
-    assert ctx.error == "GL_NO_ERROR"
+    return get_context()
 
 
-@pytest.fixture(autouse=True)
-def _no_gl_errors(request):
-    """Every test that used the context leaves no GL error behind."""
-    yield
-    if "gl" in request.fixturenames:
-        ctx = request.getfixturevalue("gl")
-        assert ctx.error == "GL_NO_ERROR"
+@pytest.fixture
+def gl(gl_context):
+    """The context, current for the test (a trace or another context may have changed that),
+    with no GL error before or after."""
+    with gl_context:
+        assert gl_context.error == "GL_NO_ERROR"
+        yield gl_context
+        assert gl_context.error == "GL_NO_ERROR"

@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from greenflux.core import bvh as bvh_module
 from greenflux.core.bvh import BVH, LEAF_CAP, build_bvh, closest_hit, ray_triangle_t
 from greenflux.core.errors import InputError
 
@@ -79,8 +80,14 @@ def check_structure(bvh, tris, max_leaf_size=4):
         frontier = np.concatenate([bvh.left[frontier], bvh.right[frontier]])
         seen, levels = seen + frontier.size, levels + 1
     assert seen == m and bvh.depth() == levels
-    # Children inside parents.
+    # Numbered level by level (children after parents); no inner node is small enough to stop.
     parents = np.flatnonzero(inner)
+    assert (bvh.left[parents] > parents).all() and (bvh.right[parents] > parents).all()
+    below = bvh.count.astype(np.int64)
+    for p in parents[::-1]:
+        below[p] = below[bvh.left[p]] + below[bvh.right[p]]
+    assert below[0] == n and (below[parents] > max_leaf_size).all()
+    # Children inside parents.
     for child in (bvh.left[parents], bvh.right[parents]):
         assert (bvh.node_min[child] >= bvh.node_min[parents]).all()
         assert (bvh.node_max[child] <= bvh.node_max[parents]).all()
@@ -94,8 +101,6 @@ def check_structure(bvh, tris, max_leaf_size=4):
     t = tris[bvh.order]
     assert (t >= bvh.node_min[leaf_of][:, None, :].astype(np.float64)).all()
     assert (t <= bvh.node_max[leaf_of][:, None, :].astype(np.float64)).all()
-    # Leaves above max_leaf_size only where the SAH chose them (or splitting was impossible).
-    assert bvh.count[leaves].max() <= max(max_leaf_size, LEAF_CAP)
 
 
 def check_hits(bvh, tris, n_rays=300, seed=2, min_hits=0.25):
@@ -103,13 +108,10 @@ def check_hits(bvh, tris, n_rays=300, seed=2, min_hits=0.25):
     i_bvh, t_bvh = closest_hit(bvh, tris, origins, dirs)
     i_ref, t_ref = brute_force_hit(tris, origins, dirs)
     assert (i_ref >= 0).mean() >= min_hits, "test rays should mostly hit something"
-    np.testing.assert_array_equal(np.isfinite(t_bvh), np.isfinite(t_ref))
-    hit = np.isfinite(t_ref)
-    np.testing.assert_allclose(t_bvh[hit], t_ref[hit], rtol=1e-6)
-    # Same triangle, except where another triangle is hit at the same distance (shared edges).
-    differs = i_bvh != i_ref
-    assert np.allclose(t_bvh[differs], t_ref[differs], rtol=1e-6)
-    assert differs.sum() <= max(1, n_rays // 100)
+    # Both take the nearest t and, among equal t (shared edges), the lowest index; both get t
+    # from the same elementwise arithmetic, so they must agree exactly.
+    np.testing.assert_array_equal(i_bvh, i_ref)
+    np.testing.assert_array_equal(t_bvh, t_ref)
 
 
 @pytest.mark.parametrize("max_leaf_size", [1, 4, 8])
@@ -181,7 +183,7 @@ def test_identical_triangles_terminate_by_median():
     check_structure(bvh, tris)
     assert bvh.depth() <= 10                # halving, not peeling one triangle per level
     i, t = closest_hit(bvh, tris, *random_rays(tris, 50))
-    assert ((i == -1) | (i == 0)).all()     # the lowest index wins the tie
+    assert ((i == -1) | (i == 0)).all() and (i == 0).any()    # the lowest index wins the tie
 
 
 def test_zero_area_triangles():
@@ -213,11 +215,28 @@ def test_huge_coordinates():
 
 
 def test_far_apart_clusters():
-    # Two clusters 1e5 m apart: float32 centroids inside each cluster collapse together.
+    # Two clusters 1e5 m apart, one of 0.1 um triangles: float32 resolves little inside them.
     tris = np.concatenate([soup(500, seed=5, size=1e-4) * 1e-3, soup(500, seed=6) + 1e5])
     bvh = build_bvh(tris)
     check_structure(bvh, tris)
     check_hits(bvh, tris, n_rays=100)
+
+
+def test_median_fallback_after_depth_limit(monkeypatch):
+    monkeypatch.setattr(bvh_module, "MEDIAN_AFTER_LEVEL", 3)
+    tris = soup(1000)
+    bvh = build_bvh(tris)
+    check_structure(bvh, tris)
+    assert bvh.depth() <= 3 + np.ceil(np.log2(1000 / 4)) + 1
+    check_hits(bvh, tris, n_rays=100)
+
+
+def test_nested_triangles_of_geometric_size():
+    # Each triangle 1.5 times the last, all at the origin: unbalanced splits, bounded depth.
+    tris = 1.5 ** np.arange(200)[:, None, None] * np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0.5]])
+    bvh = build_bvh(tris)
+    check_structure(bvh, tris)
+    assert bvh.depth() <= bvh_module.MEDIAN_AFTER_LEVEL + 8
 
 
 def test_bad_input_is_named():
@@ -227,6 +246,8 @@ def test_bad_input_is_named():
         build_bvh(np.zeros((0, 3, 3)))
     with pytest.raises(InputError, match="NaN"):
         build_bvh(np.full((2, 3, 3), np.nan))
+    with pytest.raises(InputError, match="1e37"):
+        build_bvh(np.full((2, 3, 3), 1e38))
     with pytest.raises(InputError, match="max_leaf_size"):
         build_bvh(soup(10), max_leaf_size=9)
 
