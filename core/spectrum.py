@@ -12,6 +12,7 @@ import numbers
 import warnings
 
 import numpy as np
+from scipy.integrate import trapezoid
 
 with warnings.catch_warnings():
     # colour-science warns at import that matplotlib is missing; GreenFlux never plots with it.
@@ -89,7 +90,7 @@ class Spectrum:
     def integral(self):
         """Integral of the values over the defined range (value unit x nm); trapezoid rule,
         exact for the piecewise-linear interpolant."""
-        return float(np.trapezoid(self._values, self._wavelengths_nm))
+        return float(trapezoid(self._values, self._wavelengths_nm))
 
     def to_sd(self):
         """A new ``colour.SpectralDistribution`` of the samples, linear, zero extrapolation."""

@@ -3,6 +3,7 @@
 import time
 
 import numpy as np
+from scipy.integrate import trapezoid
 import pytest
 
 from greenflux.core.errors import InputError
@@ -124,7 +125,7 @@ def test_bucket_means_exact_against_fine_trapezoid():
     n_sub = 1000  # 1e5 sub-intervals in all, h = 0.005 nm
     h = g.width_nm / n_sub
     x = g.edges_nm[:-1, None] + h * np.arange(n_sub + 1)
-    reference = np.trapezoid(s(x), x, axis=1)
+    reference = trapezoid(s(x), x, axis=1)
     # Trapezoid error on a piecewise-linear function comes only from the sub-intervals holding a
     # kink: at most h^2 |slope change| / 8 for each kink (edges are nodes of x).
     w, v = s.wavelengths_nm, s.values
@@ -156,7 +157,7 @@ def test_partial_coverage_gives_the_covered_part_exactly():
     g = SpectralGrid(401, 603, 2)
     w = s.wavelengths_nm
     cut = np.concatenate([[401.0], w[(w > 401) & (w < 603)], [603.0]])
-    assert g.bucket_integrals(s).sum() == pytest.approx(np.trapezoid(s(cut), cut), rel=1e-12)
+    assert g.bucket_integrals(s).sum() == pytest.approx(trapezoid(s(cut), cut), rel=1e-12)
 
 
 def test_outside_rules():
