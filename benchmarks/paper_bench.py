@@ -25,7 +25,8 @@ def run(photon_counts=(10**6, 10**7), strategies=("auto", "full")) -> str:
            f"(scene built in {build_s:.2f} s)"]
     rows, ledgers, device = [], [], None
     for strategy in strategies:
-        trace(scene, photons=2000, seed=1, wavelengths=WAVELENGTHS, spectral=strategy)  # compile + JIT warm-up
+        warm = trace(scene, photons=2000, seed=1, wavelengths=WAVELENGTHS, spectral=strategy)  # compile + JIT
+        out.append(f"{warm.spectral_strategy}: shader compiled in {warm.timings['compile_s']:.3f} s (first use)")
         for photons in photon_counts:
             res = trace(scene, photons=photons, max_depth=10, seed=1, wavelengths=WAVELENGTHS, spectral=strategy)
             device = device or machine_line(res)

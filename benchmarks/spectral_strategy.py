@@ -65,7 +65,8 @@ def run(photons: int = 4 * 10**5) -> str:
             device = device or machine_line(res)
             t = res.timings["trace_s"]
             errs = figures(res)
-            rows.append([scene_name, res.spectral_strategy, t, *errs, *[1.0 / (e * e * t) for e in errs]])
+            used = res.spectral_strategy if strategy == res.spectral_strategy else f"{strategy} → {res.spectral_strategy}"
+            rows.append([scene_name, used, t, *errs, *[1.0 / (e * e * t) for e in errs]])
     head = ["scene", "strategy", "trace s", "rel err: ground spectrum/bucket", "rel err: object total",
             "rel err: scene total", "FOM spectrum", "FOM objects", "FOM total"]
     return (f"spectral strategies, {photons:.2g} photons, {WAVELENGTHS[0]}-{WAVELENGTHS[1]} nm at "
