@@ -17,10 +17,12 @@ from .core.material import Material
 from .core.result import TraceResult
 from .core.scene import Mesh, Scene
 from .core.spectrum import SpectralGrid, Spectrum
-from .gpu.tracer import trace
+from .core.settings import TraceSettings
+from .gpu.tracer import TraceJob, trace
 
 __all__ = ["AreaLamp", "GLContextError", "GreenFluxError", "InputError", "Material", "Mesh", "PointLamp",
-           "Scene", "SpectralGrid", "Spectrum", "SpotLamp", "SunLamp", "TraceResult", "trace"]
+           "Scene", "SpectralGrid", "Spectrum", "SpotLamp", "SunLamp", "TraceJob", "TraceResult", "TraceSettings",
+           "trace"]
 
 
 def register():

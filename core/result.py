@@ -20,10 +20,13 @@ class TraceResult:
 
     def __init__(self, grid: SpectralGrid, settings, objects: list[str], face_slices: dict,
                  stats, *, spectral_strategy: str, segments: int, timings: dict, device: str,
-                 lamp_power_w: np.ndarray):
+                 lamp_power_w: np.ndarray, photons_done: int | None = None, partial: bool = False):
         self.grid = grid
         self.settings = settings
-        self.photons = settings.photons
+        self.photons = settings.photons if photons_done is None else int(photons_done)
+        # A partial result (cancelled trace) is scaled up from the photons actually traced.
+        self.partial = bool(partial)
+        self._scale = settings.photons / self.photons
         self.spectral_strategy = spectral_strategy
         self.segments = int(segments)
         self.timings = dict(timings)
@@ -32,10 +35,17 @@ class TraceResult:
         self._index = {name: i for i, name in enumerate(objects)}
         self._face_slices = face_slices
         self._stats = stats
-        self.ledger_spectral = {t: stats.total("ledger")[i] for i, t in enumerate(LEDGER_TERMS)}
-        self.ledger_spectral_stderr = {t: stats.stderr("ledger")[i] for i, t in enumerate(LEDGER_TERMS)}
-        self.ledger = {t: float(stats.total("ledger_total")[i]) for i, t in enumerate(LEDGER_TERMS)}
-        self.ledger_stderr = {t: float(stats.stderr("ledger_total")[i]) for i, t in enumerate(LEDGER_TERMS)}
+        total, err = self._total, self._stderr
+        self.ledger_spectral = {t: total("ledger")[i] for i, t in enumerate(LEDGER_TERMS)}
+        self.ledger_spectral_stderr = {t: err("ledger")[i] for i, t in enumerate(LEDGER_TERMS)}
+        self.ledger = {t: float(total("ledger_total")[i]) for i, t in enumerate(LEDGER_TERMS)}
+        self.ledger_stderr = {t: float(err("ledger_total")[i]) for i, t in enumerate(LEDGER_TERMS)}
+
+    def _total(self, figure):
+        return self._stats.total(figure) * self._scale
+
+    def _stderr(self, figure):
+        return self._stats.stderr(figure) * self._scale
 
     @property
     def wavelengths(self) -> np.ndarray:
@@ -49,7 +59,7 @@ class TraceResult:
     def _pick(self, figure: str, name: str, per_face: bool, stderr: bool):
         if name not in self._index:
             raise KeyError(f"no object named {name!r} in this result (objects: {', '.join(self._index)})")
-        get = self._stats.stderr if stderr else self._stats.total
+        get = self._stderr if stderr else self._total
         if not per_face:
             return get(f"object{figure}")[self._index[name]]
         if name not in self._face_slices:
@@ -93,6 +103,6 @@ class TraceResult:
         return "\n".join(lines)
 
     def __repr__(self):
-        return (f"TraceResult({self.photons} photons, {len(self._index)} objects, "
+        return (f"TraceResult({self.photons} photons{' (PARTIAL)' if self.partial else ''}, {len(self._index)} objects, "
                 f"{self.grid.n_buckets} buckets, absorbed {self.ledger['absorbed']:.6g} W "
                 f"of {self.ledger['emitted']:.6g} W)")

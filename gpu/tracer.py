@@ -71,93 +71,157 @@ def trace(scene: Scene, photons=10**6, max_depth=10, seed=1, wavelengths=(300, 8
     """
     settings = TraceSettings.make(photons, max_depth, seed, wavelengths, min_power, roulette, spectral,
                                   batches, dispatch_photons)
-    scene.check_traceable()
-    t_start = time.perf_counter()
-    geometry = PackedGeometry(scene)
-    spectra = SpectralTables(scene, settings.wavelengths, settings.spectral, geometry.bounds)
-    ctx = context or get_context()
-    with ctx:  # make it current: another context (e.g. OSMesa) may be current on this thread
-        return _run(ctx, scene, settings, geometry, spectra, t_start)
+    with TraceJob(scene, settings, context) as job:
+        while not job.done:
+            job.run_batch()
+        return job.result()
 
 
-def _run(ctx, scene, settings, geometry, spectra, t_start) -> TraceResult:
-    defines = _defines(scene, geometry, spectra, settings)
-    t_compile = time.perf_counter()
-    program = program_for(ctx, "trace.comp", defines)
-    compile_s = time.perf_counter() - t_compile
+class TraceJob:
+    """A trace prepared on the GPU and run one statistical batch at a time, so that a caller (the
+    Blender operator, a progress bar) can report progress, show the current error and cancel.
 
-    nc, nobj = spectra.n_channels, len(scene.meshes)
-    lamps = _pack_lamps(scene, geometry.bounds, geometry.origin, spectra.lamp_group)
-    inputs = {
-        0: geometry.nodes, 1: geometry.triangles, 2: geometry.tri_info.astype(np.uint32),
-        3: spectra.object_material, 4: lamps, 5: spectra.lamp_cdf,
-        6: spectra.optics.astype(np.float32),
-    }
-    if spectra.strategy == "full":
-        inputs[10] = spectra.lamp_units
-    elif spectra.strategy == "sampled":
-        inputs[10] = spectra.channel_cdf
-    buffers = [ctx.buffer(np.ascontiguousarray(a).tobytes()) for a in inputs.values()]
-    for binding, buf in zip(inputs, buffers):
-        buf.bind_to_storage_buffer(binding)
-    ledger_slots = CATEGORIES * nc + len(scene.lamps) + 1
-    sizes = {7: nobj * nc, 8: max(1, geometry.face_count * nc), 9: ledger_slots}
-    tallies = {b: ctx.buffer(reserve=8 * n) for b, n in sizes.items()}
-    for binding, buf in tallies.items():
-        buf.bind_to_storage_buffer(binding)
-    gpu_bytes = sum(b.size for b in buffers) + sum(b.size for b in tallies.values())
+    Validation, packing and compilation happen in the constructor: a job that exists can run.
+    """
 
-    program["u_max_depth"] = settings.max_depth
-    program["u_ray_offset"] = geometry.ray_offset_m
-    for name, value in (("u_min_power", settings.min_power), ("u_roulette", settings.roulette)):
-        if name in program:
-            program[name] = value
-    program["u_seed_lo"], program["u_seed_hi"] = settings.seed & 0xFFFFFFFF, settings.seed >> 32
+    def __init__(self, scene: Scene, settings: TraceSettings, context=None):
+        scene.check_traceable()
+        self.t_start = time.perf_counter()
+        self.scene, self.settings = scene, settings
+        self.geometry = PackedGeometry(scene)
+        self.spectra = SpectralTables(scene, settings.wavelengths, settings.spectral, self.geometry.bounds)
+        self.ctx = context or get_context()
+        self._sizes = settings.batch_sizes()
+        self.batches_done = 0
+        self.photons_done = 0
+        self.segments = 0
+        self.trace_s = 0.0
+        self._buffers = []
+        with self.ctx:  # make it current: another context (Blender's, OSMesa) may be current here
+            self._upload()
 
-    stats = BatchStatistics(settings.photons, settings.batches)
-    watts_per_unit = spectra.total_power_w / settings.photons / UNITS_PER_PHOTON
-    shape = spectra.channel_shape  # (channels, buckets)
-    segments = 0
-    first = 0
-    t_trace = time.perf_counter()
-    try:
-        for batch_photons in settings.batch_sizes():
-            for buf in tallies.values():
+    # -- set-up ---------------------------------------------------------------------------------
+    def _upload(self):
+        scene, geometry, spectra, settings, ctx = self.scene, self.geometry, self.spectra, self.settings, self.ctx
+        t_compile = time.perf_counter()
+        self.program = program_for(ctx, "trace.comp", _defines(scene, geometry, spectra, settings))
+        self.compile_s = time.perf_counter() - t_compile
+        nc, nobj = spectra.n_channels, len(scene.meshes)
+        lamps = _pack_lamps(scene, geometry.bounds, geometry.origin, spectra.lamp_group)
+        inputs = {
+            0: geometry.nodes, 1: geometry.triangles, 2: geometry.tri_info.astype(np.uint32),
+            3: spectra.object_material, 4: lamps, 5: spectra.lamp_cdf, 6: spectra.optics.astype(np.float32),
+        }
+        if spectra.strategy == "full":
+            inputs[10] = spectra.lamp_units
+        elif spectra.strategy == "sampled":
+            inputs[10] = spectra.channel_cdf
+        self._inputs = {b: ctx.buffer(np.ascontiguousarray(a).tobytes()) for b, a in inputs.items()}
+        self._ledger_slots = CATEGORIES * nc + len(scene.lamps) + 1
+        self._tally_sizes = {7: nobj * nc, 8: max(1, geometry.face_count * nc), 9: self._ledger_slots}
+        self._tallies = {b: ctx.buffer(reserve=8 * n) for b, n in self._tally_sizes.items()}
+        self._buffers = list(self._inputs.values()) + list(self._tallies.values())
+        self.gpu_bytes = sum(b.size for b in self._buffers)
+        program = self.program
+        program["u_max_depth"] = settings.max_depth
+        program["u_ray_offset"] = geometry.ray_offset_m
+        for name, value in (("u_min_power", settings.min_power), ("u_roulette", settings.roulette)):
+            if name in program:
+                program[name] = value
+        program["u_seed_lo"], program["u_seed_hi"] = settings.seed & 0xFFFFFFFF, settings.seed >> 32
+        self.stats = BatchStatistics(settings.photons, settings.batches)
+        self._watts_per_unit = spectra.total_power_w / settings.photons / UNITS_PER_PHOTON
+
+    # -- running --------------------------------------------------------------------------------
+    @property
+    def done(self) -> bool:
+        return self.batches_done == len(self._sizes)
+
+    @property
+    def progress(self) -> float:
+        """Fraction of the photons traced so far."""
+        return self.photons_done / self.settings.photons
+
+    def run_batch(self):
+        """Trace the next batch, read its tallies back and add them to the statistics."""
+        if self.done:
+            raise RuntimeError("all batches of this trace have run")
+        batch_photons = self._sizes[self.batches_done]
+        t0 = time.perf_counter()
+        with self.ctx:
+            for binding, buf in {**self._inputs, **self._tallies}.items():
+                buf.bind_to_storage_buffer(binding)
+            for buf in self._tallies.values():
                 buf.clear()
             done = 0
             while done < batch_photons:
-                n = min(settings.dispatch_photons, batch_photons - done)
-                start = first + done
-                program["u_photons"] = n
-                program["u_first_lo"], program["u_first_hi"] = start & 0xFFFFFFFF, start >> 32
-                program.run(group_x=(n + WORKGROUP_SIZE - 1) // WORKGROUP_SIZE)
+                n = min(self.settings.dispatch_photons, batch_photons - done)
+                start = self.photons_done + done
+                self.program["u_photons"] = n
+                self.program["u_first_lo"], self.program["u_first_hi"] = start & 0xFFFFFFFF, start >> 32
+                self.program.run(group_x=(n + WORKGROUP_SIZE - 1) // WORKGROUP_SIZE)
                 done += n
-            first += batch_photons
-            obj = _read_u64(tallies[7], sizes[7]).astype(np.float64).reshape(nobj, nc)
-            face = _read_u64(tallies[8], sizes[8]).astype(np.float64)[: geometry.face_count * nc]
-            ledger = _read_u64(tallies[9], ledger_slots)
-            segments += int(ledger[-1])
-            lamp_counts = ledger[CATEGORIES * nc: CATEGORIES * nc + len(scene.lamps)]
-            cat = ledger[: CATEGORIES * nc].astype(np.float64).reshape(CATEGORIES, nc)
-            emitted = cat[EMITTED] if spectra.strategy == "sampled" else spectra.emitted_units(lamp_counts)
-            terms = np.stack([emitted, obj.sum(axis=0), cat[ESCAPED], cat[CUT_DEPTH], cat[CUT_POWER],
-                              cat[ROULETTE_LOST] - cat[ROULETTE_GAIN], cat[REWEIGHT_LOST] - cat[REWEIGHT_GAIN]])
-            _check_closure(terms, batch_photons)
-            ledger_w = terms @ shape * watts_per_unit
-            obj_w = obj @ shape * watts_per_unit
-            face_w = face.reshape(-1, nc) @ shape * watts_per_unit
-            stats.add(batch_photons, object=obj_w, object_total=obj_w.sum(axis=1), face=face_w,
-                      face_total=face_w.sum(axis=1), ledger=ledger_w, ledger_total=ledger_w.sum(axis=1))
-    finally:
-        for buf in buffers + list(tallies.values()):
-            buf.release()
-    trace_s = time.perf_counter() - t_trace
-    timings = {"pack_s": geometry.pack_seconds, "bvh_build_s": geometry.bvh_seconds, "compile_s": compile_s,
-               "trace_s": trace_s, "total_s": time.perf_counter() - t_start, "gpu_bytes": gpu_bytes,
-               "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}
-    return TraceResult(settings.wavelengths, settings, [m.name for m in scene.meshes], geometry.face_slices,
-                       stats, spectral_strategy=spectra.strategy, segments=segments, timings=timings,
-                       device=describe(ctx), lamp_power_w=spectra.lamp_power_w)
+            counts = {b: _read_u64(self._tallies[b], n) for b, n in self._tally_sizes.items()}
+        self._accumulate(counts, batch_photons)
+        self.photons_done += batch_photons
+        self.batches_done += 1
+        self.trace_s += time.perf_counter() - t0
+
+    def _accumulate(self, counts, batch_photons):
+        spectra, nc, nobj = self.spectra, self.spectra.n_channels, len(self.scene.meshes)
+        obj = counts[7].astype(np.float64).reshape(nobj, nc)
+        face = counts[8].astype(np.float64)[: self.geometry.face_count * nc].reshape(-1, nc)
+        ledger = counts[9]
+        self.segments += int(ledger[-1])
+        lamp_counts = ledger[CATEGORIES * nc: CATEGORIES * nc + len(self.scene.lamps)]
+        cat = ledger[: CATEGORIES * nc].astype(np.float64).reshape(CATEGORIES, nc)
+        emitted = cat[EMITTED] if spectra.strategy == "sampled" else spectra.emitted_units(lamp_counts)
+        terms = np.stack([emitted, obj.sum(axis=0), cat[ESCAPED], cat[CUT_DEPTH], cat[CUT_POWER],
+                          cat[ROULETTE_LOST] - cat[ROULETTE_GAIN], cat[REWEIGHT_LOST] - cat[REWEIGHT_GAIN]])
+        _check_closure(terms, batch_photons)
+        to_buckets = spectra.channel_shape * self._watts_per_unit  # (channels, buckets) in W per unit
+        ledger_w, obj_w, face_w = terms @ to_buckets, obj @ to_buckets, face @ to_buckets
+        self.stats.add(batch_photons, object=obj_w, object_total=obj_w.sum(axis=1), face=face_w,
+                       face_total=face_w.sum(axis=1), ledger=ledger_w, ledger_total=ledger_w.sum(axis=1))
+
+    def relative_error(self) -> float:
+        """Current relative standard error of the total absorbed power (nan before two batches)."""
+        if self.batches_done < 2:
+            return float("nan")
+        i = 1  # "absorbed" in the ledger
+        total = self.stats.total("ledger_total")[i]
+        return float(self.stats.stderr("ledger_total")[i] / total) if total > 0 else float("nan")
+
+    def result(self, partial: bool = False) -> TraceResult:
+        """The result so far. Before the last batch only with ``partial=True``: then figures are
+        scaled to the photons traced and the result says ``partial``."""
+        if not self.done and not partial:
+            raise RuntimeError("the trace has not finished: call result(partial=True) for what is done")
+        if self.batches_done < 2:
+            raise RuntimeError("a result needs at least two batches (standard errors)")
+        timings = {"pack_s": self.geometry.pack_seconds, "bvh_build_s": self.geometry.bvh_seconds,
+                   "compile_s": self.compile_s, "trace_s": self.trace_s,
+                   "total_s": time.perf_counter() - self.t_start, "gpu_bytes": self.gpu_bytes,
+                   "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}
+        return TraceResult(self.settings.wavelengths, self.settings, [m.name for m in self.scene.meshes],
+                           self.geometry.face_slices, self.stats, spectral_strategy=self.spectra.strategy,
+                           segments=self.segments, timings=timings, device=describe(self.ctx),
+                           lamp_power_w=self.spectra.lamp_power_w,
+                           photons_done=self.photons_done, partial=not self.done)
+
+    def release(self):
+        """Free the GPU buffers (the compiled program stays cached on the context)."""
+        if self._buffers:
+            with self.ctx:
+                for buf in self._buffers:
+                    buf.release()
+            self._buffers = []
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.release()
 
 
 def _check_closure(terms: np.ndarray, batch_photons: int):

@@ -50,3 +50,31 @@ def test_error_bars_are_calibrated(gl):
     p = 1.0 - 2.0 * stats.t.sf(2.0, df=15)
     lo, hi = stats.binom.ppf(0.001, total, p), stats.binom.ppf(0.999, total, p)
     assert lo <= inside <= hi, (inside, total, lo, hi)
+
+
+def test_trace_job_runs_batch_by_batch_and_gives_marked_partial_results(gl):
+    scene = small_complex(per_face=False)
+    settings = gf.TraceSettings.make(photons=32_000, seed=4, batches=16)
+    with gf.TraceJob(scene, settings) as job:
+        for _ in range(4):
+            job.run_batch()
+        assert job.progress == 0.25 and not job.done
+        assert 0 < job.relative_error() < 1
+        partial = job.result(partial=True)
+        try:
+            job.result()
+            raise AssertionError("result() before the end must refuse")
+        except RuntimeError:
+            pass
+        while not job.done:
+            job.run_batch()
+        final = job.result()
+    assert partial.partial and not final.partial and partial.photons == 8_000
+    assert "PARTIAL" in repr(partial)
+    # The partial estimate is scaled to the whole lamp power and agrees with the final one.
+    assert partial.ledger["emitted"] == final.ledger["emitted"]
+    diff = partial.ledger["absorbed"] - final.ledger["absorbed"]
+    assert abs(diff) < 4 * partial.ledger_stderr["absorbed"]
+    # Batch-by-batch equals all at once, bit for bit.
+    once = gf.trace(scene, photons=32_000, seed=4, batches=16)
+    assert once.ledger == final.ledger
