@@ -213,7 +213,8 @@ class SunLamp(Lamp):
 
 
 class AreaLamp(Lamp):
-    """One-sided Lambertian emitter: a rectangle (``size=(w, h)`` m) or a disc (``radius`` m).
+    """One-sided Lambertian emitter: a rectangle (``size=(w, h)`` m) or a disc (``radius`` m; an
+    ellipse with ``radius=(rx, ry)``, rx along the width edge, ry along ``up``).
 
     Centred at ``position``, emitting into the hemisphere around ``direction``; ``up`` orients a
     rectangle's height edge (any vector not parallel to ``direction``). Radiance P / (π A).
@@ -227,7 +228,12 @@ class AreaLamp(Lamp):
         if (size is None) == (radius is None):
             raise InputError(f"lamp {name!r}: give size=(width, height) for a rectangle or radius for a disc")
         if radius is not None:
-            self.kind, self.radius, self.size = DISC, _positive(radius, name, "radius", False), None
+            radii = tuple(radius) if isinstance(radius, (tuple, list)) else (radius, radius)
+            if len(radii) != 2:
+                raise InputError(f"lamp {name!r}: radius must be r or (rx, ry) in metres, got {radius!r}")
+            self.kind, self.size = DISC, None
+            self.radii = tuple(_positive(r, name, "radius", False) for r in radii)
+            self.radius = self.radii[0] if self.radii[0] == self.radii[1] else self.radii
         else:
             if len(tuple(size)) != 2:
                 raise InputError(f"lamp {name!r}: size must be (width, height) in metres, got {size!r}")
@@ -243,10 +249,10 @@ class AreaLamp(Lamp):
 
     @property
     def area_m2(self):
-        return math.pi * self.radius**2 if self.kind == DISC else self.size[0] * self.size[1]
+        return math.pi * self.radii[0] * self.radii[1] if self.kind == DISC else self.size[0] * self.size[1]
 
     def emitter(self, scene_bounds):
         if self.kind == DISC:
-            return DISC, self.position, self.direction, self._u * self.radius, self._v * self.radius, (0.0, 0.0)
+            return DISC, self.position, self.direction, self._u * self.radii[0], self._v * self.radii[1], (0.0, 0.0)
         u, v = self._u * self.size[0], self._v * self.size[1]
         return RECT, self.position - 0.5 * (u + v), self.direction, u, v, (0.0, 0.0)

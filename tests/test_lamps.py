@@ -90,3 +90,17 @@ def test_photon_flux_output_converts_with_exact_constants(gl):
     from greenflux.core.units import umol_per_joule
     photons = np.sum(res.ledger_spectral["emitted"] * umol_per_joule(res.wavelengths))
     assert photons == pytest.approx(1000.0, rel=1e-4)
+
+
+def test_elliptical_area_lamp_emits_its_power_with_the_right_shape(gl):
+    lamp = gf.AreaLamp((0.0, 0.0, 0.01), (0.0, 0.0, -1.0), power=50.0, radius=(0.6, 0.2), up=(0.0, 1.0, 0.0))
+    assert lamp.area_m2 == pytest.approx(np.pi * 0.12)
+    scene = gf.Scene()
+    v, f = grid_plane(2.0, 2.0, 2, 2)  # quadrants; the lamp 1 cm above: almost all power lands under it
+    scene.add_mesh("floor", v, f, gf.Material("black", reflectance=0.0), per_face=True)
+    scene.add_lamp(lamp)
+    res = gf.trace(scene, photons=50_000, seed=8)
+    assert res.ledger["emitted"] == pytest.approx(50.0, rel=1e-12)
+    _, _, _, u, vv, _ = lamp.emitter(None)
+    assert np.linalg.norm(u) == pytest.approx(0.6) and np.linalg.norm(vv) == pytest.approx(0.2)
+    assert abs(u[0]) == pytest.approx(0.6)  # rx along the width edge (x here)
