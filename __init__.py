@@ -25,14 +25,17 @@ __all__ = ["AreaLamp", "GLContextError", "GreenFluxError", "InputError", "Materi
            "trace"]
 
 
+def _blender_modules():
+    from . import operators, panels, properties
+    return (properties, operators, panels)
+
+
 def register():
-    """Blender entry point: the add-on's UI lives in operators/ and panels/ (bpy imported there only)."""
-    from . import operators, panels
-    for module in (operators, panels):
+    """Blender entry point: properties, operators and panels (bpy is imported there only)."""
+    for module in _blender_modules():
         module.register()
 
 
 def unregister():
-    from . import operators, panels
-    for module in (panels, operators):
+    for module in reversed(_blender_modules()):
         module.unregister()
