@@ -10,13 +10,14 @@ from .material import Material
 
 
 class Mesh:
-    """A named triangle mesh with one material.
+    """A named triangle mesh with a material, or several (``material`` a sequence and
+    ``face_materials`` the index of each face's material in it, as Blender's material slots).
 
     ``per_face`` keeps absorbed power per face (memory: faces × buckets × 8 bytes on the GPU);
     otherwise only the object's total is tallied.
     """
 
-    def __init__(self, name, vertices, faces, material, per_face=False):
+    def __init__(self, name, vertices, faces, material, per_face=False, face_materials=None):
         if not isinstance(name, str) or not name:
             raise InputError(f"mesh name must be a non-empty string, got {name!r}")
         self.name = name
@@ -43,11 +44,37 @@ class Mesh:
             i = int(np.flatnonzero(out.any(axis=1))[0])
             raise InputError(f"object {name!r}: face {i} refers to vertex {tuple(f[i])} "
                              f"outside 0..{len(v) - 1}")
-        if not isinstance(material, Material):
-            raise InputError(f"object {name!r}: material must be a greenflux.Material, got {type(material).__name__}")
         self.vertices, self.faces = v, f
-        self.material = material
+        materials = [material] if isinstance(material, Material) else list(material) \
+            if isinstance(material, (list, tuple)) else [material]
+        for m in materials:
+            if not isinstance(m, Material):
+                raise InputError(f"object {name!r}: material must be a greenflux.Material (or a list of them), "
+                                 f"got {type(m).__name__}")
+        if not materials:
+            raise InputError(f"object {name!r}: give at least one material")
+        if face_materials is None:
+            if len(materials) > 1:
+                raise InputError(f"object {name!r}: several materials need face_materials (an index per face)")
+            face_materials = np.zeros(len(f), dtype=np.int64)
+        fm = np.asarray(face_materials)
+        if fm.shape != (len(f),) or not np.issubdtype(fm.dtype, np.integer) or fm.min() < 0 \
+                or fm.max() >= len(materials):
+            raise InputError(f"object {name!r}: face_materials must be {len(f)} integers in 0..{len(materials) - 1}")
+        self.materials, self.face_materials = materials, fm.astype(np.int64)
         self.per_face = bool(per_face)
+
+    @property
+    def material(self) -> Material:
+        """The material of the first face (the only one of a single-material mesh)."""
+        return self.materials[int(self.face_materials[0])]
+
+    @material.setter
+    def material(self, material: Material):
+        """Give every face ``material``."""
+        if not isinstance(material, Material):
+            raise InputError(f"object {self.name!r}: material must be a greenflux.Material")
+        self.materials, self.face_materials = [material], np.zeros(len(self.faces), dtype=np.int64)
 
     @property
     def triangles(self) -> np.ndarray:
@@ -59,7 +86,8 @@ class Mesh:
         return 0.5 * np.linalg.norm(np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]), axis=1)
 
     def __repr__(self):
-        return f"Mesh({self.name!r}, {len(self.faces)} faces, {self.material.name!r}, per_face={self.per_face})"
+        names = ", ".join(m.name for m in self.materials)
+        return f"Mesh({self.name!r}, {len(self.faces)} faces, [{names}], per_face={self.per_face})"
 
 
 class Scene:
@@ -70,10 +98,10 @@ class Scene:
         self.lamps: list[Lamp] = []
         self._names: set[str] = set()
 
-    def add_mesh(self, name, vertices, faces, material, per_face=False) -> Mesh:
+    def add_mesh(self, name, vertices, faces, material, per_face=False, face_materials=None) -> Mesh:
         if name in self._names:
             raise InputError(f"object {name!r} is already in the scene: names must be unique")
-        mesh = Mesh(name, vertices, faces, material, per_face)
+        mesh = Mesh(name, vertices, faces, material, per_face, face_materials)
         self.meshes.append(mesh)
         self._names.add(name)
         return mesh

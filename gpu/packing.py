@@ -28,13 +28,21 @@ class PackedGeometry:
         self.origin = 0.5 * (lo + hi)
         self.extent_m = float(np.max(hi - lo)) or 1.0
         self.bounds = (lo, hi)
-        tris, obj, slot = [], [], []
+        tris, obj, slot, material = [], [], [], []
+        self.materials: list = []  # distinct materials, in first-use order
+        material_index: dict[int, int] = {}
         self.face_slices: dict[str, slice] = {}
         face_count = 0
         for index, mesh in enumerate(scene.meshes):
             t = mesh.triangles - self.origin
             tris.append(t)
             obj.append(np.full(len(t), index, dtype=np.uint32))
+            for m in mesh.materials:
+                material_index.setdefault(id(m), len(self.materials))
+                if material_index[id(m)] == len(self.materials):
+                    self.materials.append(m)
+            lookup = np.array([material_index[id(m)] for m in mesh.materials], dtype=np.uint32)
+            material.append(lookup[mesh.face_materials])
             if mesh.per_face:
                 slot.append(np.arange(face_count, face_count + len(t), dtype=np.uint32))
                 self.face_slices[mesh.name] = slice(face_count, face_count + len(t))
@@ -55,6 +63,7 @@ class PackedGeometry:
         packed[:, 2, :3] = t[:, 2] - t[:, 0]
         self.triangles = packed
         self.tri_info = np.stack([np.concatenate(obj)[order], np.concatenate(slot)[order]], axis=1)
+        self.tri_material = np.concatenate(material)[order]
         self.nodes = pack_nodes(bvh)
         self.triangle_count = len(t)
 
@@ -108,17 +117,9 @@ class SpectralTables:
     buckets on the host, exact), "full" or "sampled" (one channel per bucket).
     """
 
-    def __init__(self, scene: Scene, grid: SpectralGrid, requested: str, bounds):
+    def __init__(self, scene: Scene, grid: SpectralGrid, requested: str, bounds, materials):
         self.grid = grid
-        self.materials = []
-        material_index = {}
-        self.object_material = np.zeros(len(scene.meshes), dtype=np.uint32)
-        for i, mesh in enumerate(scene.meshes):
-            key = id(mesh.material)
-            if key not in material_index:
-                material_index[key] = len(self.materials)
-                self.materials.append(mesh.material)
-            self.object_material[i] = material_index[key]
+        self.materials = materials
         optics = np.stack([m.bucket_optics(grid) for m in self.materials])  # (materials, buckets, 4)
         self.has_transmission = bool(np.any(optics[:, :, [1, 3]] > 0.0))
         lamp_w = np.stack([lamp.bucket_power_w(grid, bounds) for lamp in scene.lamps])  # (lamps, buckets)

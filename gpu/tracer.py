@@ -89,7 +89,8 @@ class TraceJob:
         self.t_start = time.perf_counter()
         self.scene, self.settings = scene, settings
         self.geometry = PackedGeometry(scene)
-        self.spectra = SpectralTables(scene, settings.wavelengths, settings.spectral, self.geometry.bounds)
+        self.spectra = SpectralTables(scene, settings.wavelengths, settings.spectral, self.geometry.bounds,
+                                      self.geometry.materials)
         self.ctx = context or get_context()
         self._sizes = settings.batch_sizes()
         self.batches_done = 0
@@ -110,7 +111,7 @@ class TraceJob:
         lamps = _pack_lamps(scene, geometry.bounds, geometry.origin, spectra.lamp_group)
         inputs = {
             0: geometry.nodes, 1: geometry.triangles, 2: geometry.tri_info.astype(np.uint32),
-            3: spectra.object_material, 4: lamps, 5: spectra.lamp_cdf, 6: spectra.optics.astype(np.float32),
+            3: geometry.tri_material, 4: lamps, 5: spectra.lamp_cdf, 6: spectra.optics.astype(np.float32),
         }
         if spectra.strategy == "full":
             inputs[10] = spectra.lamp_units

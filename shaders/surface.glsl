@@ -4,7 +4,7 @@
 // carried on and cut always sums exactly to what was emitted.
 
 layout(std430, binding = 2) readonly buffer TriInfo { uvec2 tri_info[]; };      // (object, face slot or ~0u)
-layout(std430, binding = 3) readonly buffer ObjectMaterial { uint object_material[]; };
+layout(std430, binding = 3) readonly buffer TriMaterial { uint tri_material[]; };          // per triangle
 layout(std430, binding = 6) readonly buffer Optics { vec4 optics[]; };        // (material, channel): Rf, Tf, Rb, Tb
 #if SPECTRAL_FULL
 layout(std430, binding = 10) readonly buffer LampUnits { uint64_t lamp_units[]; };  // (lamp, channel) initial power

@@ -114,7 +114,7 @@ void main() {
         bool front = dot(d, n) < 0.0;
         vec3 n_in = front ? n : -n;  // normal on the side the photon came from
         uvec2 info = tri_info[hit.tri];
-        uint material = object_material[info.x];
+        uint material = tri_material[hit.tri];
         bool reflect_;
 #if SPECTRAL_FULL
         if (!interact_full(power, material, front, info, rng, reflect_)) break;

@@ -57,7 +57,7 @@ def test_shaders_are_specialised_to_the_scene():
     scene = grey_sphere(0.5)
     settings = TraceSettings.make(photons=100)
     geometry = PackedGeometry(scene)
-    spectra = SpectralTables(scene, settings.wavelengths, "auto", geometry.bounds)
+    spectra = SpectralTables(scene, settings.wavelengths, "auto", geometry.bounds, geometry.materials)
     d = _defines(scene, geometry, spectra, settings)
     assert d["N_CHANNELS"] == 1 and not d["SPECTRAL_FULL"] and not d["HAS_TRANSMISSION"]
     assert d["HAS_POINT"] and not (d["HAS_SPOT"] or d["HAS_SUN"] or d["HAS_RECT"] or d["HAS_DISC"])

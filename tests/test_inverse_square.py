@@ -83,3 +83,19 @@ def test_soft_edge_spot_profile(gl):
     got, err = res.total("plane", per_face=True), res.total_stderr("plane", per_face=True)
     check_faces(got[lit], err[lit], truth[lit], np.arange(0, lit.sum(), 3))
     assert res.ledger["absorbed"] == pytest.approx(300.0, rel=1e-12)
+
+def test_faces_of_one_mesh_can_have_different_materials(gl):
+    """Material slots: alternate faces black and fully transmitting; only the black ones absorb,
+    each exactly what the inverse-square law sends it."""
+    scene = gf.Scene()
+    v, f = grid_plane(8.0, 8.0, 8, 8)
+    which = np.arange(len(f)) % 2
+    clear = gf.Material("clear", reflectance=0.0, transmittance=1.0)
+    scene.add_mesh("plane", v, f, [gf.Material("black", reflectance=0.0), clear], per_face=True,
+                   face_materials=which)
+    lamp = scene.add_lamp(gf.PointLamp((0.3, -0.2, 2.0), power=500.0))
+    res = gf.trace(scene, photons=200_000, seed=14, batches=32)
+    got, err = res.total("plane", per_face=True), res.total_stderr("plane", per_face=True)
+    assert np.all(got[which == 1] == 0.0)
+    truth = 500.0 / (4 * np.pi) * triangle_solid_angle_sr(v[f], lamp.position)
+    check_faces(got[which == 0], err[which == 0], truth[which == 0], np.arange(0, 64, 7))
