@@ -20,3 +20,18 @@ def gl(gl_context):
         assert gl_context.error == "GL_NO_ERROR"
         yield gl_context
         assert gl_context.error == "GL_NO_ERROR"
+
+
+@pytest.fixture
+def blender():
+    """Real Blender (the PyPI bpy module, headless) with an empty scene and GreenFlux registered;
+    unregistered afterwards, so every test also checks that unregister leaves nothing behind."""
+    bpy = pytest.importorskip("bpy", reason="bpy (Blender as a module) is in requirements.txt")
+    import greenflux
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    greenflux.register()
+    try:
+        yield bpy
+    finally:
+        greenflux.unregister()
+        bpy.ops.wm.read_factory_settings(use_empty=True)
