@@ -26,7 +26,8 @@ def gl(gl_context):
 def blender():
     """Real Blender (the PyPI bpy module, headless) with an empty scene and GreenFlux registered;
     unregistered afterwards, so every test also checks that unregister leaves nothing behind."""
-    bpy = pytest.importorskip("bpy", reason="bpy (Blender as a module) is in requirements.txt")
+    import bpy  # in requirements.txt: a missing bpy is a broken set-up, not a reason to skip
+
     import greenflux
     bpy.ops.wm.read_factory_settings(use_empty=True)
     greenflux.register()
