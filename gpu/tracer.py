@@ -99,6 +99,7 @@ class TraceJob:
         self.trace_s = 0.0
         self._buffers = []
         with self.ctx:  # make it current: another context (Blender's, OSMesa) may be current here
+            self.device = describe(self.ctx)  # moderngl caches ctx.info on first read: read it while current
             self._upload()
 
     # -- set-up ---------------------------------------------------------------------------------
@@ -206,7 +207,7 @@ class TraceJob:
                    "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}
         return TraceResult(self.settings.wavelengths, self.settings, [m.name for m in self.scene.meshes],
                            self.geometry.face_slices, self.stats, spectral_strategy=self.spectra.strategy,
-                           segments=self.segments, timings=timings, device=describe(self.ctx),
+                           segments=self.segments, timings=timings, device=self.device,
                            lamp_power_w=self.spectra.lamp_power_w,
                            photons_done=self.photons_done, partial=not self.done)
 
