@@ -1,0 +1,88 @@
+"""Scene properties tab: the light model of ``scene.greenflux`` and the Trace button."""
+
+import bpy
+
+from ..core.errors import InputError
+from ..core.spectrum import SpectralGrid
+from .base import PropertiesPanel, draw_problem, draw_subsection, property_split
+
+TRACE_OPERATOR = "greenflux.trace"
+
+
+def bucket_summary(props):
+    """``(text, ok)``: the number of spectral buckets the range and width give, or why they give
+    none. The engine's own SpectralGrid decides, so the panel agrees with the trace."""
+    lo, hi, width = props.wavelength_min_nm, props.wavelength_max_nm, props.bucket_width_nm
+    try:
+        grid = SpectralGrid(lo, hi, width)
+    except InputError:
+        if hi <= lo:
+            return "'To' must be longer than 'From'", False
+        return f"{hi - lo:g} nm is not a whole number of {width:g} nm buckets", False
+    return f"{grid.n_buckets} buckets of {grid.width_nm:g} nm", True
+
+
+def scope_problem(props):
+    """What is wrong with the choice of traced objects in words, or None."""
+    if props.scope == "COLLECTION" and props.collection is None:
+        return "Choose the collection to trace"
+    return None
+
+
+def draw_trace_button(layout, props=None):
+    row = layout.row()
+    row.scale_y = 1.5
+    row.operator(TRACE_OPERATOR, text="Trace", icon="LIGHT_SUN")
+
+
+def draw_photons(layout, props):
+    col = layout.column(align=True)
+    col.prop(props, "photons")
+    col.prop(props, "max_depth")
+    layout.prop(props, "cutoff")
+    if props.cutoff == "MIN_POWER":
+        layout.prop(props, "min_power")
+    elif props.cutoff == "ROULETTE":
+        layout.prop(props, "roulette_threshold")
+    col = layout.column(align=True)
+    col.prop(props, "seed")
+    col.prop(props, "batches")
+
+
+def draw_spectral_range(layout, props):
+    col = layout.column(align=True)
+    col.prop(props, "wavelength_min_nm", text="From (nm)")
+    col.prop(props, "wavelength_max_nm", text="To (nm)")
+    col.prop(props, "bucket_width_nm", text="Bucket Width (nm)")
+    text, ok = bucket_summary(props)
+    row = layout.row()
+    row.alert = not ok
+    row.label(text=text, icon="CHECKMARK" if ok else "ERROR")
+    layout.prop(props, "spectral")
+
+
+def draw_scope(layout, props):
+    layout.prop(props, "scope", expand=True)
+    if props.scope == "COLLECTION":
+        layout.prop(props, "collection")
+    draw_problem(layout, scope_problem(props))
+
+
+class GREENFLUX_PT_light_model(PropertiesPanel, bpy.types.Panel):
+    """Photons, cut-offs, spectral grid and traced objects of the scene's GreenFlux trace."""
+
+    bl_idname = "GREENFLUX_PT_light_model"
+    bl_label = "GreenFlux Light Model"
+    bl_context = "scene"
+    context_member = "scene"
+
+    def draw(self, context):
+        layout = self.layout
+        props = self.settings(context)
+        draw_trace_button(layout, props)
+        draw_photons(property_split(layout.column()), props)
+        draw_subsection(layout, "GREENFLUX_spectral_range", "Spectral Range", draw_spectral_range, props)
+        draw_subsection(layout, "GREENFLUX_traced_objects", "Traced Objects", draw_scope, props)
+
+
+classes = (GREENFLUX_PT_light_model,)

@@ -1,0 +1,37 @@
+"""Object properties tab: what GreenFlux reports for the object (``object.greenflux``)."""
+
+import bpy
+
+from .base import PropertiesPanel, property_split
+from .material import GEOMETRY_TYPES
+
+MEASURE_NOTES = {
+    "FACE": "Writes greenflux_absorbed, _absorbed_density, _ppfd_absorbed per face",
+    "OBJECT": "Reports the object's absorbed total and spectrum",
+    "NONE": "Still blocks and scatters light",
+}
+
+
+def draw_measure(layout, props):
+    layout.prop(props, "measure", expand=True)
+    layout.label(text=MEASURE_NOTES[props.measure], icon="INFO")
+
+
+class GREENFLUX_PT_object(PropertiesPanel, bpy.types.Panel):
+    """Whether the object's absorbed light is reported per face, per object or not at all."""
+
+    bl_idname = "GREENFLUX_PT_object"
+    bl_label = "GreenFlux Measurement"
+    bl_context = "object"
+    context_member = "object"
+
+    @classmethod
+    def poll(cls, context):
+        obj = getattr(context, "object", None)
+        return obj is not None and obj.type in GEOMETRY_TYPES
+
+    def draw(self, context):
+        draw_measure(property_split(self.layout), self.settings(context))
+
+
+classes = (GREENFLUX_PT_object,)

@@ -1,0 +1,440 @@
+"""Every GreenFlux panel's draw(), in every state that changes what it draws, against a layout
+double that checks each call against Blender's own UILayout RNA and records every property drawn.
+
+No Blender GUI runs here, so the double is where a misspelled property, an unknown layout
+function or keyword, or an icon name Blender lacks shows up; the data drawn are real bpy IDs.
+"""
+
+import json
+from types import SimpleNamespace
+
+import pytest
+
+from greenflux.properties import DISPLAY_ATTRIBUTES
+
+SOURCES = ("GREY", "PRESET", "FILE")
+POWER_MODES = ("BLENDER", "RADIANT", "PHOTON")
+LIGHT_TYPES = ("POINT", "SPOT", "SUN", "AREA")
+CUTOFFS = ("NONE", "MIN_POWER", "ROULETTE")
+
+
+class Recording:
+    """What one draw() did: props drawn as (data, name), operators, labels, icons."""
+
+    def __init__(self):
+        self.props, self.operators, self.labels, self.icons = [], [], [], []
+
+    def names(self, data=None):
+        return [name for d, name in self.props if data is None or d == data]
+
+    def text(self):
+        return "\n".join(self.labels)
+
+
+class OperatorProperties:
+    """What layout.operator() returns: operator properties are set on it."""
+
+
+class LayoutDouble:
+    """Stands in for bpy.types.UILayout. Only functions, keywords and attributes that UILayout
+    has are accepted; icons must be in Blender's icon enum; calls return doubles as Blender
+    returns sub-layouts."""
+
+    def __init__(self, recording, rna):
+        object.__setattr__(self, "_recording", recording)
+        object.__setattr__(self, "_rna", rna)
+
+    def __setattr__(self, name, value):
+        assert name in self._rna.properties, f"UILayout has no attribute {name!r}"
+        object.__setattr__(self, name, value)
+
+    def __getattr__(self, name):
+        functions = self._rna.functions
+        if name.startswith("_") or name not in functions:
+            raise AttributeError(f"UILayout has no function {name!r}")
+        params = functions[name].parameters
+        inputs = [p.identifier for p in params if not p.is_output]
+        outputs = [p.identifier for p in params if p.is_output]
+
+        def call(*args, **kwargs):
+            assert len(args) <= len(inputs), f"{name}() takes {len(inputs)} arguments"
+            bound = dict(zip(inputs, args))
+            for key in kwargs:
+                assert key in inputs, f"UILayout.{name}() has no keyword {key!r}"
+                assert key not in bound, f"UILayout.{name}() got {key!r} twice"
+            bound.update(kwargs)
+            for p in params:
+                if p.is_required and not p.is_output:
+                    assert p.identifier in bound, f"UILayout.{name}() needs {p.identifier!r}"
+            if "icon" in bound:
+                assert bound["icon"] in params["icon"].enum_items, f"no icon {bound['icon']!r}"
+            if "text" in bound:
+                assert isinstance(bound["text"], str)
+            self._record(name, bound)
+            results = [self._output(o) for o in outputs]
+            return results[0] if len(results) == 1 else tuple(results) if results else None
+
+        return call
+
+    def _output(self, identifier):
+        if identifier == "properties":
+            return OperatorProperties()
+        return LayoutDouble(self._recording, self._rna)
+
+    def _record(self, name, bound):
+        rec = self._recording
+        if name in ("prop", "prop_search", "prop_enum", "prop_menu_enum", "props_enum"):
+            rec.props.append((bound["data"], bound["property"]))
+        elif name == "operator":
+            rec.operators.append(bound["operator"])
+        elif name == "label":
+            rec.labels.append(bound.get("text", ""))
+        elif name == "template_icon":
+            rec.icons.append(bound)
+
+
+class PanelSelf:
+    """The ``self`` draw() gets: the layout, and the panel class's attributes and classmethods
+    (as an instance of the registered class would have)."""
+
+    def __init__(self, panel, layout):
+        self._panel, self.layout = panel, layout
+
+    def __getattr__(self, name):
+        return getattr(self._panel, name)
+
+
+def draw(bpy, panel, context):
+    """Run panel.draw() (after its poll) on a layout double and check every property it drew."""
+    assert panel.poll(context), f"{panel.__name__}.poll is False"
+    recording = Recording()
+    panel.draw(PanelSelf(panel, LayoutDouble(recording, bpy.types.UILayout.bl_rna)), context)
+    for data, name in recording.props:
+        assert name in data.bl_rna.properties, f"{panel.__name__} draws {type(data).__name__}.{name}"
+    return recording
+
+
+def context_for(bpy, obj=None, material=None):
+    """A context as the Properties editor or the 3D viewport gives it to a panel."""
+    scene = bpy.context.scene
+    return SimpleNamespace(scene=scene, view_layer=bpy.context.view_layer, object=obj,
+                           active_object=obj, material=material)
+
+
+def mesh_object(bpy, name="plane", material=None):
+    mesh = bpy.data.meshes.new(name)
+    mesh.from_pydata([(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0), (2, 0, 0), (2, 1, 0)], [],
+                     [(0, 1, 2, 3), (1, 4, 5, 2)])
+    if material is not None:
+        mesh.materials.append(material)
+    obj = bpy.data.objects.new(name, mesh)
+    bpy.context.scene.collection.objects.link(obj)
+    return obj
+
+
+def material_context(bpy, material):
+    """The Material tab of a mesh object whose only slot holds ``material``."""
+    return context_for(bpy, mesh_object(bpy, material=material), material)
+
+
+def light_object(bpy, kind="POINT"):
+    light = bpy.data.lights.new(f"{kind.lower()}_lamp", kind)
+    light.energy = 250.0
+    obj = bpy.data.objects.new(light.name, light)
+    bpy.context.scene.collection.objects.link(obj)
+    return obj
+
+
+@pytest.fixture
+def panels(blender):
+    from greenflux import panels
+    return panels
+
+
+# --- Material tab ---------------------------------------------------------------------------
+
+@pytest.mark.parametrize("back", ("SAME", "GREY"))
+@pytest.mark.parametrize("source", SOURCES)
+def test_material_panel_draws_each_source_and_back(blender, panels, source, back):
+    mat = blender.data.materials.new("leaf")
+    mat.greenflux.source, mat.greenflux.back = source, back
+    rec = draw(blender, panels.material.GREENFLUX_PT_material, material_context(blender, mat))
+    names = rec.names(mat.greenflux)
+    assert names[0] == "source"
+    expected = {"GREY": {"reflectance", "transmittance"}, "PRESET": {"reflectance_preset", "transmittance"},
+                "FILE": {"reflectance_file", "transmittance_file", "transmittance"}}[source]
+    assert expected <= set(names)
+    assert ({"reflectance_back", "transmittance_back"} <= set(names)) == (back == "GREY")
+    assert "grey, reflectance 0.5, no transmission" in rec.text()
+    if source == "FILE":
+        assert "Choose a reflectance CSV file" in rec.text()
+
+
+def test_material_panel_file_source_with_files(blender, panels, tmp_path):
+    mat = blender.data.materials.new("leaf")
+    props = mat.greenflux
+    props.source = "FILE"
+    (tmp_path / "r.csv").write_text("wavelength_nm,value\n400,0.1\n700,0.2\n")
+    props.reflectance_file = str(tmp_path / "r.csv")
+    props.transmittance_file = str(tmp_path / "missing_t.csv")
+    rec = draw(blender, panels.material.GREENFLUX_PT_material, material_context(blender, mat))
+    assert "transmittance" not in rec.names(props)  # the CSV replaces the grey value
+    assert "File not found: missing_t.csv" in rec.text()
+
+
+def test_material_panel_warns_when_optics_exceed_one(blender, panels):
+    mat = blender.data.materials.new("mirror")
+    mat.greenflux.reflectance, mat.greenflux.transmittance = 0.7, 0.6
+    rec = draw(blender, panels.material.GREENFLUX_PT_material, material_context(blender, mat))
+    assert "Reflectance + transmittance exceed 1" in rec.text()
+
+
+def test_material_panel_states_the_default_for_an_object_without_material(blender, panels):
+    rec = draw(blender, panels.material.GREENFLUX_PT_material, context_for(blender, mesh_object(blender)))
+    assert rec.props == []
+    assert "No material: GreenFlux uses grey, reflectance 0.5, no transmission." in rec.text()
+
+
+def test_material_panel_polls_false_without_geometry(blender, panels):
+    assert not panels.material.GREENFLUX_PT_material.poll(context_for(blender, light_object(blender)))
+    assert not panels.material.GREENFLUX_PT_material.poll(context_for(blender))
+
+
+# --- Light tab ------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("source", ("PRESET", "FILE"))
+@pytest.mark.parametrize("mode", POWER_MODES)
+@pytest.mark.parametrize("kind", LIGHT_TYPES)
+def test_light_panel_draws_each_power_mode(blender, panels, kind, mode, source):
+    obj = light_object(blender, kind)
+    light, props = obj.data, obj.data.greenflux
+    props.power_mode, props.spectrum_source = mode, source
+    rec = draw(blender, panels.light.GREENFLUX_PT_light, context_for(blender, obj))
+    assert rec.names(props)[:2] == ["spectrum_source", "spectrum_preset" if source == "PRESET" else "spectrum_file"]
+    assert "power_mode" in rec.names(props)
+    blender_name, unit = ("Strength", "W/m²") if kind == "SUN" else ("Power", "W")
+    if mode == "BLENDER":
+        assert rec.names(light) == ["energy"]  # Blender's own figure is the one shown and used
+        assert f"Used as radiant {unit}" in rec.text()
+        assert "Overrides" not in rec.text()
+    else:
+        assert rec.names(light) == []
+        assert ("power_w" if mode == "RADIANT" else "photon_flux_umol_s") in rec.names(props)
+        assert f"Overrides Blender's {blender_name} (250 {unit})" in rec.text()
+
+
+def test_light_panel_warns_about_zero_output(blender, panels):
+    obj = light_object(blender)
+    obj.data.greenflux.power_mode = "RADIANT"
+    obj.data.greenflux.power_w = 0.0
+    rec = draw(blender, panels.light.GREENFLUX_PT_light, context_for(blender, obj))
+    assert "Zero output: this light emits nothing" in rec.text()
+
+
+def test_light_panel_polls_only_for_lights(blender, panels):
+    assert not panels.light.GREENFLUX_PT_light.poll(context_for(blender, mesh_object(blender)))
+    assert not panels.light.GREENFLUX_PT_light.poll(context_for(blender))
+
+
+# --- Scene tab: light model -----------------------------------------------------------------
+
+@pytest.mark.parametrize("spectral", ("AUTO", "FULL", "SAMPLED"))
+@pytest.mark.parametrize("scope", ("VISIBLE", "COLLECTION"))
+@pytest.mark.parametrize("cutoff", CUTOFFS)
+def test_light_model_panel_draws_each_cutoff_and_scope(blender, panels, cutoff, scope, spectral):
+    props = blender.context.scene.greenflux
+    props.cutoff, props.scope, props.spectral = cutoff, scope, spectral
+    rec = draw(blender, panels.light_model.GREENFLUX_PT_light_model, context_for(blender))
+    names = set(rec.names(props))
+    assert {"photons", "max_depth", "cutoff", "seed", "batches", "wavelength_min_nm", "wavelength_max_nm",
+            "bucket_width_nm", "spectral", "scope"} <= names
+    assert ("min_power" in names) == (cutoff == "MIN_POWER")
+    assert ("roulette_threshold" in names) == (cutoff == "ROULETTE")
+    assert ("collection" in names) == (scope == "COLLECTION")
+    assert rec.operators == ["greenflux.trace"]
+    assert "100 buckets of 5 nm" in rec.text()
+    assert ("Choose the collection to trace" in rec.text()) == (scope == "COLLECTION")
+
+
+def test_light_model_panel_with_a_chosen_collection(blender, panels):
+    props = blender.context.scene.greenflux
+    props.scope, props.collection = "COLLECTION", blender.data.collections.new("plants")
+    rec = draw(blender, panels.light_model.GREENFLUX_PT_light_model, context_for(blender))
+    assert "Choose the collection" not in rec.text()
+
+
+@pytest.mark.parametrize("grid, text, ok", [
+    ((400.0, 700.0, 10.0), "30 buckets of 10 nm", True),
+    ((400.0, 700.0, 7.0), "300 nm is not a whole number of 7 nm buckets", False),
+    ((700.0, 400.0, 5.0), "'To' must be longer than 'From'", False),
+])
+def test_bucket_summary_agrees_with_the_engine(blender, panels, grid, text, ok):
+    props = blender.context.scene.greenflux
+    props.wavelength_min_nm, props.wavelength_max_nm, props.bucket_width_nm = grid
+    assert panels.light_model.bucket_summary(props) == (text, ok)
+    assert text in draw(blender, panels.light_model.GREENFLUX_PT_light_model, context_for(blender)).text()
+
+
+# --- Object tab -----------------------------------------------------------------------------
+
+@pytest.mark.parametrize("measure", ("FACE", "OBJECT", "NONE"))
+def test_object_panel_draws_measure(blender, panels, measure):
+    obj = mesh_object(blender)
+    obj.greenflux.measure = measure
+    rec = draw(blender, panels.measure.GREENFLUX_PT_object, context_for(blender, obj))
+    assert rec.names(obj.greenflux) == ["measure"]
+    assert not panels.measure.GREENFLUX_PT_object.poll(context_for(blender, light_object(blender)))
+
+
+# --- 3D viewport sidebar: results -----------------------------------------------------------
+
+def traced_result(name, emitted=1000.0):
+    nm = [302.5 + 5.0 * i for i in range(100)]
+    spectrum = [0.1] * 100
+    return {"objects": {name: {"absorbed_w": 10.0, "absorbed_stderr_w": 0.25, "spectrum_w": spectrum,
+                               "spectrum_stderr_w": [0.01] * 100}},
+            "wavelengths_nm": nm,
+            "ledger": {"emitted": emitted, "absorbed": 10.0, "escaped": 985.0, "cut_depth": 5.0,
+                       "cut_power": 0.0, "lost_roulette": 0.0, "lost_reweight": 0.0}}
+
+
+def write_png(bpy, path):
+    image = bpy.data.images.new("chart", 8, 4)
+    image.filepath_raw, image.file_format = str(path), "PNG"
+    image.save()
+    bpy.data.images.remove(image)
+
+
+@pytest.mark.parametrize("attribute", [ident for ident, _, _ in DISPLAY_ATTRIBUTES])
+def test_results_panel_with_a_result(blender, panels, tmp_path, attribute):
+    obj = mesh_object(blender, "bench")
+    attr = obj.data.attributes.new(attribute, "FLOAT", "FACE")
+    attr.data.foreach_set("value", [0.5, 2.0])
+    write_png(blender, tmp_path / "bench.png")
+    obj["greenflux_chart"] = str(tmp_path / "bench.png")
+    props = blender.context.scene.greenflux
+    props.display_attribute = attribute
+    props.result_json = json.dumps(traced_result("bench"))
+    rec = draw(blender, panels.results.GREENFLUX_PT_results, context_for(blender, obj))
+    assert rec.names(props) == ["display_attribute"]
+    unit = panels.legend.ATTRIBUTE_UNITS[attribute]
+    assert f"0.5 {unit}" in rec.labels and f"2 {unit}" in rec.labels
+    assert "10.00 ± 0.25 W" in rec.labels and "1 %" in rec.labels
+    assert "Partial result" not in rec.text()
+    assert rec.operators == ["greenflux.show_attribute", "greenflux.clear_results"]
+    assert "Show on Model colours the model by this" in rec.text()  # not coloured yet
+    for label in ("Emitted", "Absorbed", "Escaped", "Cut / lost"):
+        assert label in rec.labels
+    assert "985 W (98.5 %)" in rec.labels
+    # the chart image comes from the add-on's preview collection, at the size asked for
+    assert [icon["scale"] for icon in rec.icons] == [8]
+    assert rec.icons[0]["icon_value"] == panels.charts.chart_icon_id(obj)
+
+
+def test_results_panel_legend_of_the_colours_on_the_model(blender, panels):
+    props = blender.context.scene.greenflux
+    document = traced_result("bench")
+    document["legend"] = {"attribute": "greenflux_absorbed_density", "lo": 0.25, "hi": 40.0,
+                          "units": "W/m²", "colormap": "viridis"}
+    document["warnings"] = ["object 'bench': 1 of 2 faces have zero area"]
+    props.result_json = json.dumps(document)
+    rec = draw(blender, panels.results.GREENFLUX_PT_results, context_for(blender, mesh_object(blender, "bench")))
+    assert "On the model (all traced meshes):" in rec.labels
+    assert ["Yellow", "40 W/m²", "Purple", "0.25 W/m²"] == [t for t in rec.labels if t in
+                                                           ("Yellow", "40 W/m²", "Purple", "0.25 W/m²")]
+    assert "object 'bench': 1 of 2 faces have zero area" in rec.labels
+    props.display_attribute = "greenflux_absorbed"  # the model still shows the density
+    rec = draw(blender, panels.results.GREENFLUX_PT_results, context_for(blender, mesh_object(blender, "floor")))
+    assert "Yellow" not in rec.labels and "Show on Model colours the model by this" in rec.text()
+
+
+def test_results_panel_sums_the_instances_of_an_instancer(blender, panels):
+    document = traced_result("bench")
+    entry = document["objects"].pop("bench")
+    entry["absorbed_par_umol_s"] = 7.0  # stored by the trace: preferred to recomputing it
+    document["objects"] = {f"rows/bench#{i}": dict(entry) for i in range(3)}
+    blender.context.scene.greenflux.result_json = json.dumps(document)
+    rows = blender.data.objects.new("rows", None)
+    blender.context.scene.collection.objects.link(rows)
+    rec = draw(blender, panels.results.GREENFLUX_PT_results, context_for(blender, rows))
+    assert "rows has no greenflux_absorbed_density (trace it, measured per face)" in rec.text()
+    figures = dict(panels.result_summary.object_rows(json.dumps(document), "rows"))
+    assert figures == {"Instances": "3", "Absorbed": "30 W", "PAR absorbed": "21 µmol/s", "Of emitted": "3 %"}
+    assert "30 W" in rec.labels
+
+
+def test_results_panel_without_a_result(blender, panels):
+    obj = mesh_object(blender)
+    rec = draw(blender, panels.results.GREENFLUX_PT_results, context_for(blender, obj))
+    assert "No result yet: press Trace in the Scene tab" in rec.text()
+    assert "plane has no greenflux_absorbed_density (trace it, measured per face)" in rec.text()
+    assert rec.icons == []
+
+
+def test_results_panel_marks_a_partial_result(blender, panels):
+    props = blender.context.scene.greenflux
+    props.result_json, props.result_partial = json.dumps(traced_result("bench")), True
+    rec = draw(blender, panels.results.GREENFLUX_PT_results, context_for(blender, mesh_object(blender, "bench")))
+    assert "Partial result: the trace was cancelled" in rec.text()
+
+
+def test_results_panel_for_an_unmeasured_object_and_no_object(blender, panels):
+    props = blender.context.scene.greenflux
+    props.result_json = json.dumps(traced_result("bench"))
+    rec = draw(blender, panels.results.GREENFLUX_PT_results, context_for(blender, mesh_object(blender, "floor")))
+    assert "floor was not measured" in rec.text() and "Emitted" in rec.labels
+    rec = draw(blender, panels.results.GREENFLUX_PT_results, context_for(blender))
+    assert "No active object" in rec.text() and "Emitted" in rec.labels
+
+
+def test_results_panel_with_unreadable_json(blender, panels):
+    blender.context.scene.greenflux.result_json = "{not json"
+    rec = draw(blender, panels.results.GREENFLUX_PT_results, context_for(blender, mesh_object(blender)))
+    assert "Stored result is not valid JSON" in rec.text()
+
+
+# --- helpers outside draw() -----------------------------------------------------------------
+
+def test_every_panel_is_drawn_by_these_tests(panels):
+    tested = {panels.material.GREENFLUX_PT_material, panels.light.GREENFLUX_PT_light,
+              panels.light_model.GREENFLUX_PT_light_model, panels.measure.GREENFLUX_PT_object,
+              panels.results.GREENFLUX_PT_results}
+    assert set(panels.classes) == tested
+
+
+def test_legend_units_cover_the_display_attributes(panels):
+    assert set(panels.legend.ATTRIBUTE_UNITS) == {ident for ident, _, _ in DISPLAY_ATTRIBUTES}
+
+
+def test_attribute_range(blender, panels):
+    obj = mesh_object(blender)
+    assert panels.legend.attribute_range(obj.data, "greenflux_absorbed") is None
+    attr = obj.data.attributes.new("greenflux_absorbed", "FLOAT", "FACE")
+    attr.data.foreach_set("value", [3.0, float("nan")])
+    assert panels.legend.attribute_range(obj.data, "greenflux_absorbed") == (3.0, 3.0)
+    attr.data.foreach_set("value", [-1.5, 4.0])
+    assert panels.legend.attribute_range(obj.data, "greenflux_absorbed") == (-1.5, 4.0)
+    assert panels.legend.attribute_range(None, "greenflux_absorbed") is None
+
+
+def test_format_measurement(panels):
+    fmt = panels.result_summary.format_measurement
+    assert fmt(12.3456, 0.0432, "W") == "12.346 ± 0.043 W"
+    assert fmt(12345.0, 430.0, "W") == "12345 ± 430 W"
+    assert fmt(0.5, None, "W") == "0.5 W"
+    assert fmt(0.5, 0.0, "W") == "0.5 W"
+
+
+def test_result_summary_reads_per_bucket_ledgers_and_par(panels):
+    summary = panels.result_summary
+    result = traced_result("bench")
+    result["ledger"] = {k: [v / 100] * 100 for k, v in result["ledger"].items()}
+    text = json.dumps(result)
+    assert dict(summary.ledger_rows(text))["Emitted"] == "1000 W"
+    rows = dict(summary.object_rows(text, "bench"))
+    # 0.1 W in each of the 60 buckets inside 400-700 nm, λ/(h c N_A) µmol/J at each centre
+    from greenflux.core.units import umol_per_joule
+    par = sum(0.1 * umol_per_joule(402.5 + 5.0 * i) for i in range(60))
+    assert rows["PAR absorbed"] == f"{par:.4g} µmol/s"
+    assert summary.object_rows(text, "nobody") == ()
+    assert summary.parse_result("[1, 2]") == (None, "Stored result has no 'objects' table")
