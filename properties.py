@@ -19,14 +19,22 @@ DISPLAY_ATTRIBUTES = (
 )
 
 
+_ENUM_ITEMS: dict[str, list] = {}  # Blender needs Python to keep dynamic enum strings alive
+
+
 def _lamp_presets(self, context):
-    from .core.spectrum_presets import lamp_spectrum_names
-    return [(n, n, "") for n in lamp_spectrum_names()]
+    if "lamp" not in _ENUM_ITEMS:
+        from .core.spectrum_presets import lamp_spectrum_names
+        _ENUM_ITEMS["lamp"] = [(n, n, "") for n in lamp_spectrum_names()]
+    return _ENUM_ITEMS["lamp"]
 
 
 def _reflectance_presets(self, context):
-    from .core.spectrum_presets import reflectance_names
-    return [(n, n, "ColorChecker patch (N. Ohta, via colour-science)") for n in reflectance_names()]
+    if "reflectance" not in _ENUM_ITEMS:
+        from .core.spectrum_presets import reflectance_names
+        _ENUM_ITEMS["reflectance"] = [(n, n, "ColorChecker patch (N. Ohta, via colour-science)")
+                                      for n in reflectance_names()]
+    return _ENUM_ITEMS["reflectance"]
 
 
 class GreenFluxSceneSettings(bpy.types.PropertyGroup):
@@ -72,9 +80,9 @@ class GreenFluxMaterialSettings(bpy.types.PropertyGroup):
     reflectance: FloatProperty(name="Reflectance", default=0.5, min=0.0, max=1.0, subtype="FACTOR")
     transmittance: FloatProperty(name="Transmittance", default=0.0, min=0.0, max=1.0, subtype="FACTOR")
     reflectance_preset: EnumProperty(name="Reflectance Preset", items=_reflectance_presets)
-    reflectance_file: StringProperty(name="Reflectance CSV", subtype="FILE_PATH")
+    reflectance_file: StringProperty(name="Reflectance CSV", subtype="FILE_PATH", options={"PATH_SUPPORTS_BLEND_RELATIVE"})
     transmittance_file: StringProperty(name="Transmittance CSV", subtype="FILE_PATH",
-                                       description="Empty: use the grey transmittance")
+                                       options={"PATH_SUPPORTS_BLEND_RELATIVE"}, description="Empty: use the grey transmittance")
     back: EnumProperty(name="Back Side", default="SAME", items=(
         ("SAME", "Same as front", "Both sides have the front optics"),
         ("GREY", "Grey", "The back side has its own constant reflectance and transmittance")))
@@ -87,7 +95,7 @@ class GreenFluxLightSettings(bpy.types.PropertyGroup):
         ("PRESET", "Preset", "A named spectrum (equal energy, CIE illuminants, measured lamps)"),
         ("FILE", "CSV File", "A 'wavelength_nm, value' CSV file")))
     spectrum_preset: EnumProperty(name="Spectrum Preset", items=_lamp_presets)
-    spectrum_file: StringProperty(name="Spectrum CSV", subtype="FILE_PATH")
+    spectrum_file: StringProperty(name="Spectrum CSV", subtype="FILE_PATH", options={"PATH_SUPPORTS_BLEND_RELATIVE"})
     power_mode: EnumProperty(name="Output", default="BLENDER", items=(
         ("BLENDER", "Blender power", "Blender's light Power (sun: Strength) read as radiant W (sun: W/m²)"),
         ("RADIANT", "Radiant power", "Radiant power in W (sun: irradiance in W/m²), overriding Blender's"),

@@ -1,9 +1,9 @@
-"""Blender operators (bpy only here). The Trace operator arrives with the Blender add-on work;
-until then this module registers no classes, so enabling the extension is harmless."""
+"""Blender operators (bpy only here): Trace Light, Show Result on Model, Clear Results."""
 
 from ..registry import register_classes, unregister_classes
+from . import trace
 
-classes = ()
+classes = trace.classes
 
 
 def register():

@@ -1,0 +1,20 @@
+"""The Blender side's bridge between bpy data and the bpy-free core.
+
+``export`` turns an evaluated depsgraph into a core :class:`~greenflux.core.scene.Scene`
+(with ``materials`` and ``lights`` for the two mappings it needs); ``results`` writes a core
+result back onto the meshes. Only these modules (and operators, panels, properties) import bpy.
+"""
+
+from ..core.errors import InputError
+
+
+class ExportError(InputError):
+    """The Blender scene cannot be exported as it is; the message names the object, material,
+    light or file at fault. Nothing in the .blend has been changed when it is raised."""
+
+
+def typed(value) -> float:
+    """A Blender FloatProperty's value as the decimal the user typed. Blender stores float32, so
+    0.6 reads back as 0.60000002 and 0.6 + 0.4 exceeds 1 by 3e-8, beyond the core's 1e-9 slack on
+    R + T <= 1; seven significant digits recover what was typed."""
+    return float(f"{float(value):.7g}")

@@ -1,0 +1,238 @@
+"""A core TraceResult written into the .blend, and shown on the model in false colour.
+
+Per-face figures become FACE-domain float attributes on the original meshes (names below);
+per-object spectra, the ledger, settings and timings go to ``scene.greenflux.result_json``. Both
+are saved with the .blend. A core mesh face is a triangle of Blender's evaluated mesh; per-polygon
+figures are sums over each polygon's triangles (``ExportedObject.polygon_of_triangle``).
+Blender stores attributes as float32 (about 7 significant digits); the JSON keeps float64.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+
+from ..core.batch_stats import BatchStatistics
+from ..core.par import par_photon_flux_umol_s
+
+ABSORBED = "greenflux_absorbed"
+ABSORBED_STDERR = "greenflux_absorbed_stderr"
+DENSITY = "greenflux_absorbed_density"
+PPFD = "greenflux_ppfd_absorbed"
+FALSE_COLOUR = "greenflux_false_colour"
+UNITS = {ABSORBED: "W", ABSORBED_STDERR: "W", DENSITY: "W/m²", PPFD: "µmol m⁻² s⁻¹"}
+ATTRIBUTES = tuple(UNITS) + (FALSE_COLOUR,)
+
+
+class PolygonStatistics:
+    """Per-polygon absorbed power with its batch-means standard error, gathered from a running
+    TraceJob: call :meth:`observe` after every ``job.run_batch()``.
+
+    The triangles of one polygon are correlated (one photon can reach both, and they share the
+    batches), so the polygon's error is estimated from its own batch sums rather than from the
+    triangles' errors in quadrature.
+    """
+
+    def __init__(self, exp, job):
+        slices = job.geometry.face_slices
+        self._polygons = {o.name: (slices[o.name], o.polygon_of_triangle, o.polygon_count)
+                          for o in exp.objects if o.measure == "FACE" and o.writable and o.name in slices}
+        self._stats = BatchStatistics(job.settings.photons, job.settings.batches)
+        self._previous, self._photons, self._total_photons = None, 0, job.settings.photons
+
+    def observe(self, job):
+        if not self._polygons:
+            return
+        running = job.stats.total("face_total").copy()
+        batch = running if self._previous is None else running - self._previous
+        self._previous = running
+        self._stats.add(job.photons_done - self._photons,
+                        **{name: np.bincount(index, weights=batch[s], minlength=n)
+                           for name, (s, index, n) in self._polygons.items()})
+        self._photons = job.photons_done
+
+    def stderr(self, name: str):
+        """1-sigma error of the polygons' absorbed power (W), scaled as a partial result is; None
+        when the object was not observed."""
+        if name not in self._polygons or self._stats.seen < 2:
+            return None
+        return self._stats.stderr(name) * (self._total_photons / self._photons)
+
+
+def polygon_figures(obj, result, polygon_stats=None) -> dict:
+    """Per-polygon figures (float64) of an exported FACE object: absorbed W, its error, W/m² and
+    absorbed PPFD in µmol m⁻² s⁻¹ (PAR 400-700 nm photons, core.par). Zero-area polygons get 0 per
+    area. Without ``polygon_stats`` the error is the triangles' errors in quadrature, which ignores
+    their correlation."""
+    index, n = np.asarray(obj.polygon_of_triangle), int(obj.polygon_count)
+    area = np.asarray(obj.polygon_area_m2, dtype=np.float64)
+    absorbed = np.bincount(index, weights=result.total(obj.name, per_face=True), minlength=n)
+    par = par_photon_flux_umol_s(result.grid, result.absorbed(obj.name, per_face=True))
+    par = np.bincount(index, weights=par, minlength=n)
+    stderr = polygon_stats.stderr(obj.name) if polygon_stats is not None else None
+    if stderr is None:
+        stderr = np.sqrt(np.bincount(index, weights=result.total_stderr(obj.name, per_face=True) ** 2,
+                                     minlength=n))
+
+    def per_area(x):
+        return np.divide(x, area, out=np.zeros(n), where=area > 0.0)
+
+    return {ABSORBED: absorbed, ABSORBED_STDERR: stderr, DENSITY: per_area(absorbed), PPFD: per_area(par)}
+
+
+def result_document(exp, result, warnings=()) -> dict:
+    """The JSON-ready figures of a trace (bpy-free): objects measured FACE or OBJECT, spectra in W
+    per bucket with 1-sigma errors, the energy ledger, settings, device and timings."""
+    objects = {}
+    for obj in exp.objects:
+        if obj.measure == "NONE":
+            continue
+        spectrum = result.absorbed(obj.name)
+        objects[obj.name] = {
+            "absorbed_w": result.total(obj.name), "absorbed_stderr_w": result.total_stderr(obj.name),
+            "absorbed_par_umol_s": float(par_photon_flux_umol_s(result.grid, spectrum)),
+            "spectrum_w": spectrum.tolist(), "spectrum_stderr_w": result.stderr(obj.name).tolist(),
+            "object_name": obj.object_name, "is_instance": bool(obj.is_instance), "measure": obj.measure}
+    s, grid = result.settings, result.grid
+    return {
+        "objects": objects, "wavelengths_nm": grid.centres_nm.tolist(), "bucket_edges_nm": grid.edges_nm.tolist(),
+        "ledger": dict(result.ledger), "ledger_stderr": dict(result.ledger_stderr),
+        "settings": {"photons": s.photons, "max_depth": s.max_depth, "seed": s.seed,
+                     "wavelengths_nm": [grid.start_nm, grid.end_nm, grid.width_nm], "min_power": s.min_power,
+                     "roulette": s.roulette, "spectral": s.spectral, "spectral_used": result.spectral_strategy,
+                     "batches": s.batches},
+        "photons": result.photons, "partial": result.partial, "device": result.device,
+        "timings": {k: float(v) for k, v in result.timings.items()}, "warnings": list(warnings)}
+
+
+def _set_face_floats(mesh, name, values):
+    attr = mesh.attributes.get(name)
+    if attr is not None and (attr.domain != "FACE" or attr.data_type != "FLOAT"):
+        mesh.attributes.remove(attr)
+        attr = None
+    if attr is None:
+        attr = mesh.attributes.new(name, "FLOAT", "FACE")
+    attr.data.foreach_set("value", np.ascontiguousarray(values, dtype=np.float32))
+
+
+def write_results(bl_scene, exp, result, polygon_stats=None) -> dict:
+    """Replace the scene's GreenFlux results with ``result`` of the export ``exp``; return the
+    document stored in ``bl_scene.greenflux.result_json`` (its "warnings" name every FACE object
+    whose per-face figures could not be written to its mesh)."""
+    import bpy
+
+    warnings = []
+    figures = []  # (mesh, figures), all computed before the .blend is touched
+    written = set()
+    for obj in exp.objects:
+        if obj.measure != "FACE":
+            continue
+        bl_object = bpy.data.objects.get(obj.object_name) if obj.writable else None
+        mesh = getattr(bl_object, "data", None)
+        if not obj.writable or not isinstance(mesh, bpy.types.Mesh):
+            why = "it is an instance" if obj.is_instance else "its evaluated mesh differs from the original (modifiers)"
+            warnings.append(f"{obj.name!r}: per-face results not written to the mesh ({why}); totals are in the result")
+        elif len(mesh.polygons) != obj.polygon_count:
+            warnings.append(f"{obj.name!r}: per-face results not written: mesh {mesh.name!r} has "
+                            f"{len(mesh.polygons)} faces, the traced one {obj.polygon_count}")
+        elif mesh.name_full in written:
+            warnings.append(f"{obj.name!r}: per-face results not written: its mesh {mesh.name!r} is shared "
+                            "with another measured object")
+        else:
+            written.add(mesh.name_full)
+            figures.append((mesh, polygon_figures(obj, result, polygon_stats)))
+    document = result_document(exp, result, list(exp.warnings) + warnings)
+    text = json.dumps(document)
+    clear_results(bl_scene)
+    for mesh, values in figures:
+        for name, array in values.items():
+            _set_face_floats(mesh, name, array)
+        mesh.update()
+    bl_scene.greenflux.result_json = text
+    bl_scene.greenflux.result_partial = result.partial
+    return document
+
+
+def load_document(bl_scene) -> dict | None:
+    """The stored result document of the scene, or None before the first trace."""
+    text = bl_scene.greenflux.result_json
+    return json.loads(text) if text else None
+
+
+def _result_meshes(bl_scene):
+    """Meshes of the scene's objects and of the objects the stored result names."""
+    import bpy
+
+    names = {o.name for o in bl_scene.objects}
+    document = load_document(bl_scene) or {}
+    names.update(entry.get("object_name", "") for entry in document.get("objects", {}).values())
+    meshes = {}
+    for name in names:
+        obj = bpy.data.objects.get(name)
+        if obj is not None and isinstance(obj.data, bpy.types.Mesh):
+            meshes[obj.data.name_full] = obj.data
+    return list(meshes.values())
+
+
+def traced_meshes(bl_scene, attribute_name=ABSORBED):
+    return [m for m in _result_meshes(bl_scene) if m.attributes.get(attribute_name) is not None]
+
+
+def clear_results(bl_scene):
+    """Remove GreenFlux attributes from the scene's meshes and the stored result."""
+    for mesh in _result_meshes(bl_scene):
+        for name in ATTRIBUTES:
+            attr = mesh.attributes.get(name)
+            if attr is not None:
+                mesh.attributes.remove(attr)
+    bl_scene.greenflux.result_json = ""
+    bl_scene.greenflux.result_partial = False
+
+
+def store_legend(bl_scene, attribute_name, lo, hi, units):
+    """Keep the false-colour range shown (for the results panel's legend) in the stored result."""
+    document = load_document(bl_scene)
+    if document is not None:
+        document["legend"] = {"attribute": attribute_name, "lo": lo, "hi": hi, "units": units,
+                              "colormap": "viridis"}
+        bl_scene.greenflux.result_json = json.dumps(document)
+
+
+def _face_values(mesh, attribute_name):
+    attr = mesh.attributes.get(attribute_name)
+    if attr is None or attr.domain != "FACE" or attr.data_type != "FLOAT":
+        raise KeyError(f"mesh {mesh.name!r} has no GreenFlux face attribute {attribute_name!r}: trace it first")
+    values = np.empty(len(attr.data), dtype=np.float32)
+    attr.data.foreach_get("value", values)
+    return values
+
+
+def false_colour(bl_scene, mesh, attribute_name):
+    """Colour ``mesh`` by a face attribute through the viridis map (perceptually uniform; matplotlib's
+    table) and make that colour its active colour attribute. The range is the attribute's over every
+    traced mesh of ``bl_scene`` (one legend for all); returns (lo, hi, units).
+
+    The colours go on the CORNER domain: Blender's viewport shows only point and corner colours."""
+    import matplotlib
+
+    lo, hi = np.inf, -np.inf
+    for other in traced_meshes(bl_scene, attribute_name) + [mesh]:
+        v = _face_values(other, attribute_name)
+        if len(v):
+            lo, hi = min(lo, float(v.min())), max(hi, float(v.max()))
+    if not np.isfinite(lo):
+        lo = hi = 0.0
+    values = _face_values(mesh, attribute_name).astype(np.float64)
+    t = np.clip((values - lo) / (hi - lo), 0.0, 1.0) if hi > lo else np.zeros_like(values)
+    rgba = matplotlib.colormaps["viridis"](t).astype(np.float32)  # sRGB-encoded
+    loop_total = np.empty(len(mesh.polygons), dtype=np.int32)
+    mesh.polygons.foreach_get("loop_total", loop_total)
+    old = mesh.attributes.get(FALSE_COLOUR)
+    if old is not None:
+        mesh.attributes.remove(old)
+    colour = mesh.color_attributes.new(FALSE_COLOUR, "BYTE_COLOR", "CORNER")
+    colour.data.foreach_set("color_srgb", np.repeat(rgba, loop_total, axis=0).ravel())
+    mesh.color_attributes.active_color = colour
+    mesh.update()
+    return lo, hi, UNITS.get(attribute_name, "")

@@ -1,0 +1,276 @@
+"""Trace Light: export the evaluated scene, trace it batch by batch, write the results to the meshes.
+
+In the UI the trace is modal: a window timer runs batches for about 0.1 s per tick, so Blender
+stays responsive; the status bar shows progress, the current error and the time left, and Esc
+cancels (nothing is written). In background mode and from scripts ``bpy.ops.greenflux.trace()``
+runs to completion. Nothing in the .blend changes until the trace has finished.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import bpy
+
+from ..bridge.export import export_scene, settings_from_props
+from ..bridge.results import PolygonStatistics, clear_results, false_colour, load_document, store_legend, \
+    traced_meshes, write_results
+from ..core.errors import GreenFluxError
+from ..core.settings import TraceSettings
+from ..gpu.tracer import TraceJob
+
+TIMER_STEP_S = 0.05
+BATCH_BUDGET_S = 0.1
+# Engine failures worth a report: bad input, no GL context (GreenFluxError), and the tracer's own
+# RuntimeError for a tally overflow (its message says what to change).
+ENGINE_ERRORS = (GreenFluxError, RuntimeError)
+
+
+def _duration(seconds: float) -> str:
+    if not math.isfinite(seconds):
+        return "–"
+    if seconds < 10:
+        return f"{seconds:.1f} s"
+    return f"{seconds:.0f} s" if seconds < 120 else f"{seconds / 60:.0f} min"
+
+
+class TraceRun:
+    """One trace from export to results. Construction exports and prepares the GPU job (raising
+    ExportError/InputError/GLContextError with the object or file named); :meth:`step` runs
+    batches; :meth:`finish` writes the results; :meth:`cancel` frees the GPU side and writes nothing."""
+
+    def __init__(self, depsgraph, bl_scene):
+        self.bl_scene = bl_scene
+        self.exp = export_scene(depsgraph, bl_scene)
+        self.job = TraceJob(self.exp.scene, TraceSettings.make(**settings_from_props(bl_scene.greenflux)))
+        self.polygons = PolygonStatistics(self.exp, self.job)
+        self.t_start = time.perf_counter()
+
+    @property
+    def done(self) -> bool:
+        return self.job.done
+
+    def step(self, budget_s: float | None = None):
+        """Run batches until the trace is done or ``budget_s`` seconds have passed (at least one)."""
+        t0 = time.perf_counter()
+        while not self.job.done:
+            self.job.run_batch()
+            self.polygons.observe(self.job)
+            if budget_s is not None and time.perf_counter() - t0 >= budget_s:
+                break
+
+    def status_text(self) -> str:
+        """E.g. "GreenFlux: 37 % · error 0.42 % · ETA 12 s"."""
+        p = self.job.progress
+        error = self.job.relative_error()
+        elapsed = time.perf_counter() - self.t_start
+        eta = elapsed * (1.0 - p) / p if p > 0 else float("nan")
+        shown = f"{100 * error:.2g} %" if math.isfinite(error) else "–"
+        return f"GreenFlux: {100 * p:.0f} % · error {shown} · ETA {_duration(eta)}"
+
+    def finish(self) -> tuple[dict, str]:
+        """Write the finished result into the scene; return the stored document and a summary line."""
+        try:
+            # current, so that the result's device line can be read from it (GL strings come
+            # from the current context; in Blender another one, or none, may be current)
+            with self.job.ctx:
+                result = self.job.result()
+        finally:
+            self.job.release()
+        document = write_results(self.bl_scene, self.exp, result, self.polygons)
+        emitted, absorbed = result.ledger["emitted"], result.ledger["absorbed"]
+        relative = result.ledger_stderr["absorbed"] / absorbed if absorbed else float("nan")
+        summary = (f"GreenFlux: {result.photons:,} photons in {_duration(result.timings['total_s'])}"
+                   f" on {result.device.split(' | ')[0]}: absorbed {absorbed:.4g} W (± {100 * relative:.2g} %)"
+                   f" of {emitted:.4g} W emitted, {len(document['objects'])} measured object(s)")
+        return document, summary
+
+    def cancel(self):
+        """Free the GPU buffers; the scene keeps whatever results it had before."""
+        self.job.release()
+
+
+def begin_progress(context):
+    """Window timer and progress indicator of a modal trace; returns the timer."""
+    wm = context.window_manager
+    timer = wm.event_timer_add(TIMER_STEP_S, window=context.window)
+    wm.progress_begin(0, 100)
+    return timer
+
+
+def end_progress(context, timer):
+    """Undo :func:`begin_progress` and clear the status bar text."""
+    wm = context.window_manager
+    if timer is not None:
+        wm.event_timer_remove(timer)
+    wm.progress_end()
+    if context.workspace is not None:
+        context.workspace.status_text_set(None)
+
+
+class GREENFLUX_OT_trace(bpy.types.Operator):
+    """Trace the light of the scene's lamps and write absorbed power to the measured objects"""
+
+    bl_idname = "greenflux.trace"
+    bl_label = "Trace Light"
+    bl_options = {"REGISTER", "UNDO"}
+
+    _running = False  # one modal trace at a time: the GL context and the results are shared
+
+    @classmethod
+    def poll(cls, context):
+        if context.scene is None or getattr(context.scene, "greenflux", None) is None:
+            cls.poll_message_set("No scene with GreenFlux settings to trace")
+            return False
+        if cls._running:
+            cls.poll_message_set("A GreenFlux trace is already running (Esc cancels it)")
+            return False
+        return True
+
+    def _prepare(self, context):
+        try:
+            return TraceRun(context.evaluated_depsgraph_get(), context.scene)
+        except ENGINE_ERRORS as exc:
+            self.report({"ERROR"}, f"GreenFlux: {exc}")
+            return None
+
+    def _report_export_warnings(self, run):
+        for warning in run.exp.warnings:
+            self.report({"WARNING"}, f"GreenFlux: {warning}")
+
+    def _finish(self, run):
+        try:
+            document, summary = run.finish()
+        except ENGINE_ERRORS as exc:
+            self.report({"ERROR"}, f"GreenFlux: {exc}")
+            return {"CANCELLED"}
+        for warning in document["warnings"][len(run.exp.warnings):]:
+            self.report({"WARNING"}, f"GreenFlux: {warning}")
+        self.report({"INFO"}, summary)
+        return {"FINISHED"}
+
+    def execute(self, context):
+        run = self._prepare(context)
+        if run is None:
+            return {"CANCELLED"}
+        self._report_export_warnings(run)
+        try:
+            run.step()
+        except ENGINE_ERRORS as exc:
+            run.cancel()
+            self.report({"ERROR"}, f"GreenFlux: {exc}")
+            return {"CANCELLED"}
+        return self._finish(run)
+
+    def invoke(self, context, event):
+        if bpy.app.background or context.window is None:
+            return self.execute(context)
+        self._run = self._prepare(context)
+        if self._run is None:
+            return {"CANCELLED"}
+        self._report_export_warnings(self._run)
+        self._timer = begin_progress(context)
+        context.window_manager.modal_handler_add(self)
+        type(self)._running = True
+        context.workspace.status_text_set(self._run.status_text())
+        return {"RUNNING_MODAL"}
+
+    def _stop(self, context):
+        end_progress(context, self._timer)
+        self._timer = None
+        type(self)._running = False
+
+    def modal(self, context, event):
+        run = self._run
+        if event.type == "ESC":
+            run.cancel()
+            self._stop(context)
+            self.report({"WARNING"}, f"GreenFlux: trace cancelled at {100 * run.job.progress:.0f} %; "
+                                     "the scene is unchanged")
+            return {"CANCELLED"}
+        if event.type != "TIMER":
+            return {"PASS_THROUGH"}
+        try:
+            run.step(BATCH_BUDGET_S)
+        except ENGINE_ERRORS as exc:
+            run.cancel()
+            self._stop(context)
+            self.report({"ERROR"}, f"GreenFlux: {exc}")
+            return {"CANCELLED"}
+        if not run.done:
+            context.window_manager.progress_update(100 * run.job.progress)
+            context.workspace.status_text_set(run.status_text())
+            return {"RUNNING_MODAL"}
+        self._stop(context)
+        return self._finish(run)
+
+    def cancel(self, context):
+        """Blender calls this when it ends the modal run itself (window closed, file loaded)."""
+        self._run.cancel()
+        self._stop(context)
+
+
+def _viewports(context):
+    screen = context.screen
+    for area in (screen.areas if screen is not None else ()):
+        for space in area.spaces:
+            if space.type == "VIEW_3D":
+                yield space
+
+
+class GREENFLUX_OT_show_attribute(bpy.types.Operator):
+    """Show the chosen GreenFlux result in false colour on the traced meshes"""
+
+    bl_idname = "greenflux.show_attribute"
+    bl_label = "Show Result on Model"
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context):
+        if context.scene is None or not getattr(getattr(context.scene, "greenflux", None), "result_json", ""):
+            cls.poll_message_set("Nothing traced yet: run Trace Light first")
+            return False
+        return True
+
+    def execute(self, context):
+        scene = context.scene
+        name = scene.greenflux.display_attribute
+        meshes = traced_meshes(scene, name)
+        if not meshes:
+            self.report({"ERROR"}, f"GreenFlux: no mesh of scene {scene.name!r} carries {name!r}; "
+                                   "measure an object per face and trace again")
+            return {"CANCELLED"}
+        for mesh in meshes:
+            lo, hi, units = false_colour(scene, mesh, name)
+        store_legend(scene, name, lo, hi, units)
+        # Solid shading by the active colour attribute shows them; a background session's screens
+        # are set too, so that the saved .blend opens showing the colours.
+        for space in _viewports(context):
+            space.shading.color_type = "VERTEX"  # shown as "Attribute": the active colour
+        self.report({"INFO"}, f"GreenFlux: {name} on {len(meshes)} mesh(es), {lo:.4g} to {hi:.4g} {units}")
+        return {"FINISHED"}
+
+
+class GREENFLUX_OT_clear_results(bpy.types.Operator):
+    """Remove GreenFlux result attributes and the stored result from the scene"""
+
+    bl_idname = "greenflux.clear_results"
+    bl_label = "Clear Results"
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context):
+        if context.scene is None or getattr(context.scene, "greenflux", None) is None:
+            cls.poll_message_set("No scene with GreenFlux settings")
+            return False
+        return True
+
+    def execute(self, context):
+        had = load_document(context.scene) is not None
+        clear_results(context.scene)
+        self.report({"INFO"}, "GreenFlux: results cleared" if had else "GreenFlux: there were no results")
+        return {"FINISHED"}
+
+
+classes = (GREENFLUX_OT_trace, GREENFLUX_OT_show_attribute, GREENFLUX_OT_clear_results)
