@@ -4,7 +4,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: venv demo test bench clean
+.PHONY: venv demo test bench extension clean
 
 venv: $(STAMP)
 
@@ -15,14 +15,19 @@ $(STAMP): requirements.txt pyproject.toml
 	$(PY) -m pip install --quiet --no-deps -e .
 	touch $(STAMP)
 
+# A greenhouse compartment built with bpy and traced: out/demo/ (the paper's scene: demo --paper).
 demo: $(STAMP)
-	$(PY) -m greenflux demo
+	$(PY) -m greenflux demo --out out/demo
 
 test: $(STAMP)
 	$(PY) -m pytest -q
 
 bench: $(STAMP)
 	$(PY) -m greenflux bench
+
+# The installable Blender extension, with the pinned wheels downloaded into build/wheels.
+extension: $(STAMP)
+	$(PY) tools/build_extension.py
 
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache

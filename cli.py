@@ -1,4 +1,7 @@
-"""Command line: ``python -m greenflux demo | bench | spectral-study``."""
+"""Command line: ``python -m greenflux run | demo | bench | spectral-study``.
+
+``run`` and ``demo`` (the greenhouse) use Blender as a Python module (PyPI ``bpy``), imported only
+by those commands."""
 
 from __future__ import annotations
 
@@ -6,20 +9,33 @@ import argparse
 import sys
 
 
+def run(args) -> int:
+    from .batch import run as run_blend
+    return run_blend(args.file, photons=args.photons, seed=args.seed, out=args.out, save=args.save,
+                     progress=not args.quiet)
+
+
 def demo(args) -> int:
+    if not args.paper:
+        from .demo_greenhouse import main as greenhouse
+        return greenhouse(args.out, photons=args.photons or 2 * 10**6, seed=args.seed, progress=not args.quiet)
+    return paper_demo(args.photons or 10**6)
+
+
+def paper_demo(photons: int) -> int:
     """Trace the paper's complex scene once and print its ledger and throughput."""
     from . import trace
     from .benchmarks.report import machine_line
     from .scenes.paper import complex_scene
 
     scene = complex_scene()
-    res = trace(scene, photons=args.photons, max_depth=10, seed=1, wavelengths=(300, 800, 5))
+    res = trace(scene, photons=photons, max_depth=10, seed=1, wavelengths=(300, 800, 5))
     t = res.timings
     print(f"GreenFlux demo: the GPUFlux paper's complex scene ({len(scene.meshes)} objects, "
-          f"{scene.triangle_count} triangles), {args.photons:.3g} photons, 100 buckets")
+          f"{scene.triangle_count} triangles), {photons:.3g} photons, 100 buckets")
     print(machine_line(res))
     print(f"spectral strategy: {res.spectral_strategy}; traced in {t['trace_s']:.2f} s: "
-          f"{args.photons / t['trace_s']:.3g} photons/s, {res.segments / t['trace_s']:.3g} ray segments/s; "
+          f"{photons / t['trace_s']:.3g} photons/s, {res.segments / t['trace_s']:.3g} ray segments/s; "
           f"BVH built in {t['bvh_build_s']:.3f} s")
     print(res.summary())
     top = sorted(res.objects, key=res.total, reverse=True)[:5]
@@ -44,8 +60,20 @@ def spectral_study(args) -> int:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m greenflux", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
-    p = sub.add_parser("demo", help="trace the bundled demo scene and print the energy ledger")
-    p.add_argument("--photons", type=int, default=10**6)
+    p = sub.add_parser("run", help="trace a .blend headless: results.json/csv and spectrum charts")
+    p.add_argument("file", help="the .blend file (its scene.greenflux settings are used)")
+    p.add_argument("--photons", type=int, help="override the scene's photon count")
+    p.add_argument("--seed", type=int, help="override the scene's seed")
+    p.add_argument("--out", help="folder for the reports (default: FILE-greenflux next to the file)")
+    p.add_argument("--save", action="store_true", help="write the results into the .blend and save it")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+    p = sub.add_parser("demo", help="build and trace a small greenhouse compartment (--paper: the paper's scene)")
+    p.add_argument("--paper", action="store_true", help="the GPUFlux paper's complex scene instead (no Blender)")
+    p.add_argument("--photons", type=int, help="default: 2e6 (greenhouse), 1e6 (paper)")
+    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--out", default="out/demo", help="greenhouse: folder for the .blend and the reports")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=demo)
     p = sub.add_parser("bench", help="the paper's complex-scene benchmark (prints a table)")
     p.add_argument("--photons", type=int, nargs="+", default=[10**6, 10**7])

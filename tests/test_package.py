@@ -32,6 +32,6 @@ def test_manifest_names_the_extension():
 
 
 def test_demo_command_prints_a_closed_ledger(gl, capsys):
-    assert main(["demo", "--photons", "20000"]) == 0
+    assert main(["demo", "--paper", "--photons", "20000"]) == 0
     out = capsys.readouterr().out
     assert "ledger residual (relative): " in out and "photons/s" in out and "device: " in out

@@ -1,0 +1,224 @@
+"""``python -m greenflux run FILE.blend``: trace a saved .blend headless with the bpy module.
+
+Opens the file, applies the command line's overrides to ``scene.greenflux``, exports the evaluated
+depsgraph, traces batch by batch with a progress bar on stderr, writes the report files
+(core.report_files) and, with ``save``, the results into the .blend. bpy is imported only inside
+the functions, so ``import greenflux`` stays bpy-free.
+
+Exit codes: 0 done; 1 no usable GL context or the reports could not be written; 2 bad input (file,
+override, object, lamp, setting), with nothing written; 130 interrupted (partial reports only).
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+from pathlib import Path
+
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
+
+
+class BatchInputError(Exception):
+    """Bad input for a batch run; the message names the file, object or setting."""
+
+
+class ProgressBar:
+    """One line on a terminal stream, rewritten with ``\\r``: percent, current relative error of
+    the total absorbed power, and the estimated time left (from the trace time so far)."""
+
+    def __init__(self, stream=None, width=30, enabled=True, min_interval_s=0.1):
+        self.stream = stream or sys.stderr
+        self.width, self.enabled, self.min_interval_s = width, enabled, min_interval_s
+        self._last = -1.0
+
+    @staticmethod
+    def line(fraction: float, relative_error: float, elapsed_s: float, width: int = 30) -> str:
+        fraction = min(max(fraction, 0.0), 1.0)
+        filled = int(round(fraction * width))
+        err = "  err   --  " if relative_error != relative_error else f"  err ±{100 * relative_error:.3g}%"
+        if 0.0 < fraction < 1.0:
+            eta = f"  ETA {_clock(elapsed_s * (1.0 - fraction) / fraction)}"
+        else:
+            eta = f"  {_clock(elapsed_s)}"
+        return f"[{'#' * filled}{'.' * (width - filled)}] {100 * fraction:5.1f}%{err}{eta}"
+
+    def update(self, fraction, relative_error, elapsed_s, force=False):
+        if not self.enabled:
+            return
+        now = time.monotonic()
+        if not force and now - self._last < self.min_interval_s:
+            return
+        self._last = now
+        self.stream.write("\r" + self.line(fraction, relative_error, elapsed_s, self.width) + "  ")
+        self.stream.flush()
+
+    def close(self):
+        if self.enabled:
+            self.stream.write("\n")
+            self.stream.flush()
+
+
+def _clock(seconds: float) -> str:
+    seconds = int(round(seconds))
+    return f"{seconds // 3600}:{seconds // 60 % 60:02d}:{seconds % 60:02d}" if seconds >= 3600 \
+        else f"{seconds // 60}:{seconds % 60:02d}"
+
+
+def _ensure_registered():
+    """Register GreenFlux unless it already is (inside Blender with the extension enabled).
+    Returns True when this call registered it."""
+    import bpy
+    if hasattr(bpy.types.Scene, "greenflux"):
+        return False
+    from . import register
+    register()
+    return True
+
+
+def _check_writable_dir(out: Path):
+    """Bad-input check before any tracing: ``out`` must be, or be creatable as, a writable folder."""
+    if out.exists() and not out.is_dir():
+        raise BatchInputError(f"output folder {str(out)!r} exists and is not a folder")
+    parent = out
+    while not parent.exists():
+        parent = parent.parent
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise BatchInputError(f"output folder {str(out)!r}: {str(parent)!r} is not writable")
+
+
+def _override(props, name: str, value):
+    """Set an integer property from the command line, refusing (not clamping) values outside its
+    hard range, as Blender would clamp them silently."""
+    rna = props.bl_rna.properties[name]
+    if not rna.hard_min <= value <= rna.hard_max:
+        raise BatchInputError(f"--{name} {value}: must be within {rna.hard_min}..{rna.hard_max}")
+    setattr(props, name, value)
+
+
+def open_blend(path) -> Path:
+    """Open ``path`` as the current Blender file (bad input: BatchInputError naming the file)."""
+    import bpy
+    path = Path(path)
+    if not path.is_file():
+        raise BatchInputError(f"{str(path)!r}: no such file")
+    try:
+        bpy.ops.wm.open_mainfile(filepath=str(path.resolve()), load_ui=False)
+    except RuntimeError as e:
+        first = str(e).strip().splitlines()[0] if str(e).strip() else "not a .blend file"
+        raise BatchInputError(f"{str(path)!r}: cannot open as a .blend file ({first})") from None
+    return path
+
+
+def measured(exp) -> list[tuple[str, str, bool]]:
+    """The exported objects to report: ``(result name, object name, is_instance)``."""
+    return [(o.name, o.object_name, bool(o.is_instance)) for o in exp.objects if o.measure != "NONE"]
+
+
+def trace_current(scene, out_dir, save=False, progress=True, source=None):
+    """Export ``scene`` (of the open file), trace it with its ``scene.greenflux`` settings and
+    write the reports into ``out_dir``; with ``save`` also the results into the .blend, saved.
+
+    Returns ``(result, exp, report_paths)``. Bad input raises BatchInputError before anything is
+    written; KeyboardInterrupt during the trace writes partial reports (never the .blend) and is
+    re-raised.
+    """
+    import bpy
+
+    from .bridge.export import ExportError, export_scene, settings_from_props
+    from .bridge.results import PolygonStatistics, write_results
+    from .core.errors import InputError
+    from .core.report_files import write_reports
+    from .core.settings import TraceSettings
+    from .gpu.tracer import TraceJob
+
+    out_dir = Path(out_dir)
+    _check_writable_dir(out_dir)
+    if save and not (bpy.data.filepath and os.access(bpy.data.filepath, os.W_OK)):
+        raise BatchInputError(f"--save: {bpy.data.filepath or 'the unsaved file'!r} is not writable")
+    try:
+        settings = TraceSettings.make(**settings_from_props(scene.greenflux))
+        exp = export_scene(bpy.context.evaluated_depsgraph_get(), scene)
+    except (ExportError, InputError) as e:
+        raise BatchInputError(str(e)) from None
+    for warning in exp.warnings:
+        print(f"greenflux: warning: {warning}", file=sys.stderr)
+    objects = measured(exp)
+    extra = {"source": {"blend_file": source, "scene": scene.name}, "warnings": list(exp.warnings)}
+    try:
+        job = TraceJob(exp.scene, settings)
+    except InputError as e:
+        raise BatchInputError(str(e)) from None
+    # Per-polygon errors from the polygons' own batch sums, as the Trace operator writes them.
+    polygons = PolygonStatistics(exp, job)
+    bar = ProgressBar(enabled=progress)
+    with job:
+        try:
+            while not job.done:
+                job.run_batch()
+                polygons.observe(job)
+                bar.update(job.progress, job.relative_error(), job.trace_s, force=job.done)
+        except KeyboardInterrupt:
+            bar.close()
+            if job.batches_done >= 2:
+                paths = write_reports(out_dir, job.result(partial=True), objects, extra=extra)
+                print(f"greenflux: interrupted; partial results ({job.photons_done} photons) in "
+                      f"{paths['json'].parent}", file=sys.stderr)
+            raise
+        bar.close()
+        result = job.result()
+    paths = write_reports(out_dir, result, objects, extra=extra)
+    if save:
+        stored = write_results(scene, exp, result, polygons)
+        for warning in stored.get("warnings", [])[len(exp.warnings):]:  # those of writing back
+            print(f"greenflux: warning: {warning}", file=sys.stderr)
+        bpy.ops.wm.save_mainfile()
+    return result, exp, paths
+
+
+def summary(result, objects, top=5) -> str:
+    """The ledger and the most absorbing reported objects, for the terminal."""
+    lines = [result.summary()]
+    ranked = sorted(objects, key=lambda o: result.total(o[0]), reverse=True)[:top]
+    if ranked:
+        lines.append("most absorbing objects (W ± 1σ):")
+        lines += [f"  {name:<28} {result.total(name):10.4f} ± {result.total_stderr(name):.4f}"
+                  for name, _, _ in ranked]
+    return "\n".join(lines)
+
+
+def run(path, photons=None, seed=None, out=None, save=False, progress=True) -> int:
+    """The ``run`` command; returns the exit code. Errors are one line on stderr."""
+    path = Path(path)
+    out = Path(out) if out is not None else path.with_name(f"{path.stem}-greenflux")
+    registered = False
+    try:
+        if path.suffix.lower() != ".blend" or not path.is_file():
+            raise BatchInputError(f"{str(path)!r}: " + ("no such file" if not path.exists() else "not a .blend file"))
+        import bpy
+        registered = _ensure_registered()
+        open_blend(path)
+        scene = bpy.context.scene
+        for name, value in (("photons", photons), ("seed", seed)):
+            if value is not None:
+                _override(scene.greenflux, name, value)
+        result, exp, paths = trace_current(scene, out, save=save, progress=progress, source=str(path))
+    except BatchInputError as e:
+        print(f"greenflux run: {e}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        return EXIT_INTERRUPTED
+    except Exception as e:  # no GL context, a full disk, a tally overflow: one line, not a traceback
+        from .core.errors import GLContextError
+        if not isinstance(e, (GLContextError, OSError, RuntimeError)):
+            raise
+        print(f"greenflux run: {path}: {e}", file=sys.stderr)
+        return EXIT_FAILED
+    finally:
+        if registered:
+            from . import unregister
+            unregister()
+    print(summary(result, measured(exp)))
+    print(f"results: {paths['json']}, {paths['csv']} and {len(paths['charts'])} spectrum chart(s) in {out}"
+          + (f"; saved {path}" if save else ""))
+    return EXIT_OK
