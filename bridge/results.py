@@ -1,9 +1,10 @@
 """A core TraceResult written into the .blend, and shown on the model in false colour.
 
 Per-face figures become FACE-domain float attributes on the original meshes (names below);
-per-object spectra, the ledger, settings and timings go to ``scene.greenflux.result_json``. Both
-are saved with the .blend. A core mesh face is a triangle of Blender's evaluated mesh; per-polygon
-figures are sums over each polygon's triangles (``ExportedObject.polygon_of_triangle``).
+per-object spectra, the ledger, settings and timings go to ``scene.greenflux.result_json``; the
+spectrum charts are packed images (bridge.charts). All are saved with the .blend. A core mesh
+face is a triangle of Blender's evaluated mesh; per-polygon figures are sums over each polygon's
+triangles (``ExportedObject.polygon_of_triangle``).
 Blender stores attributes as float32 (about 7 significant digits); the JSON keeps float64.
 """
 
@@ -15,6 +16,7 @@ import numpy as np
 
 from ..core.batch_stats import BatchStatistics
 from ..core.par import par_photon_flux_umol_s
+from .charts import remove_charts
 
 ABSORBED = "greenflux_absorbed"
 ABSORBED_STDERR = "greenflux_absorbed_stderr"
@@ -160,15 +162,20 @@ def load_document(bl_scene) -> dict | None:
     return json.loads(text) if text else None
 
 
+def _result_object_names(bl_scene):
+    """Names of the scene's objects and of the objects the stored result names."""
+    names = {o.name for o in bl_scene.objects}
+    document = load_document(bl_scene) or {}
+    names.update(entry.get("object_name", "") for entry in document.get("objects", {}).values())
+    return names
+
+
 def _result_meshes(bl_scene):
     """Meshes of the scene's objects and of the objects the stored result names."""
     import bpy
 
-    names = {o.name for o in bl_scene.objects}
-    document = load_document(bl_scene) or {}
-    names.update(entry.get("object_name", "") for entry in document.get("objects", {}).values())
     meshes = {}
-    for name in names:
+    for name in _result_object_names(bl_scene):
         obj = bpy.data.objects.get(name)
         if obj is not None and isinstance(obj.data, bpy.types.Mesh):
             meshes[obj.data.name_full] = obj.data
@@ -180,7 +187,9 @@ def traced_meshes(bl_scene, attribute_name=ABSORBED):
 
 
 def clear_results(bl_scene):
-    """Remove GreenFlux attributes from the scene's meshes and the stored result."""
+    """Remove GreenFlux attributes from the scene's meshes, the objects' chart images and the
+    stored result."""
+    remove_charts(_result_object_names(bl_scene))
     for mesh in _result_meshes(bl_scene):
         for name in ATTRIBUTES:
             attr = mesh.attributes.get(name)

@@ -9,10 +9,12 @@ runs to completion. Nothing in the .blend changes until the trace has finished.
 from __future__ import annotations
 
 import math
+import tempfile
 import time
 
 import bpy
 
+from ..bridge.charts import attach_charts, render_charts
 from ..bridge.export import export_scene, settings_from_props
 from ..bridge.results import PolygonStatistics, clear_results, false_colour, load_document, store_legend, \
     traced_meshes, write_results
@@ -38,7 +40,8 @@ def _duration(seconds: float) -> str:
 class TraceRun:
     """One trace from export to results. Construction exports and prepares the GPU job (raising
     ExportError/InputError/GLContextError with the object or file named); :meth:`step` runs
-    batches; :meth:`finish` writes the results; :meth:`cancel` frees the GPU side and writes nothing."""
+    batches; :meth:`finish` writes the results and the charts; :meth:`cancel` frees the GPU side
+    and writes nothing."""
 
     def __init__(self, depsgraph, bl_scene):
         self.bl_scene = bl_scene
@@ -78,7 +81,13 @@ class TraceRun:
                 result = self.job.result()
         finally:
             self.job.release()
-        document = write_results(self.bl_scene, self.exp, result, self.polygons)
+        entries = [(o.name, o.object_name, o.is_instance) for o in self.exp.objects if o.measure != "NONE"]
+        # Charts are drawn before anything is written, so that a failure leaves the .blend as it was;
+        # the PNGs are packed into the .blend and their folder removed.
+        with tempfile.TemporaryDirectory(prefix="greenflux-charts-") as folder:
+            charts = render_charts(folder, result, entries)
+            document = write_results(self.bl_scene, self.exp, result, self.polygons)
+            attach_charts(charts)
         emitted, absorbed = result.ledger["emitted"], result.ledger["absorbed"]
         relative = result.ledger_stderr["absorbed"] / absorbed if absorbed else float("nan")
         summary = (f"GreenFlux: {result.photons:,} photons in {_duration(result.timings['total_s'])}"

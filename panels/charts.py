@@ -1,54 +1,39 @@
-"""Spectrum chart images (PNG files the Trace operator writes) as icons for the results panel.
+"""The active object's spectrum chart as an icon for the results panel.
 
-The preview collection exists between register and unregister only; images are loaded on first
-display and reloaded when the file changes (a new trace).
+The chart is a packed Image datablock the trace made (bridge.charts), named by the object's
+``greenflux_chart`` property; Blender's own ID previews draw it, so no preview collection or file
+is involved. ``register``/``unregister`` only mark when the panel may ask for icons.
 """
 
-import os
-
 import bpy
-import bpy.utils.previews
 
-CHART_PROPERTY = "greenflux_chart"  # custom property of an object: path of its chart PNG
+from ..bridge.charts import CHART_PROPERTY
 
-_previews = None
-_loaded = {}  # absolute path -> (mtime_ns, key in _previews)
+_open = False
 
 
 def register():
-    global _previews
-    _previews = bpy.utils.previews.new()
+    global _open
+    _open = True
 
 
 def unregister():
-    global _previews
-    if _previews is not None:
-        bpy.utils.previews.remove(_previews)
-    _previews = None
-    _loaded.clear()
+    global _open
+    _open = False
 
 
 def is_open():
-    """Whether the preview collection currently exists (between register and unregister)."""
-    return _previews is not None
+    """Whether chart icons are served (between register and unregister)."""
+    return _open
 
 
 def chart_icon_id(obj):
-    """The icon id of the object's chart image, or None when it has none, the file is missing
-    or the add-on is not registered."""
-    path = obj.get(CHART_PROPERTY) if obj is not None else None
-    if _previews is None or not isinstance(path, str) or not path:
+    """The icon id of the object's chart image, or None when it has none (never traced, cleared,
+    or the image was deleted) or the add-on is not registered. Headless Blender has no icons:
+    there the id is 0."""
+    name = obj.get(CHART_PROPERTY) if obj is not None else None
+    image = bpy.data.images.get(name) if _open and isinstance(name, str) and name else None
+    if image is None:
         return None
-    full = bpy.path.abspath(path)
-    try:
-        mtime = os.stat(full).st_mtime_ns
-    except OSError:
-        return None
-    known = _loaded.get(full)
-    if known is None or known[0] != mtime:
-        if known is not None:
-            del _previews[known[1]]
-        key = f"{full}@{mtime}"
-        _previews.load(key, full, "IMAGE", force_reload=known is not None)
-        _loaded[full] = (mtime, key)
-    return _previews[_loaded[full][1]].icon_id
+    image.preview_ensure()
+    return image.preview.icon_id

@@ -298,20 +298,21 @@ def traced_result(name, emitted=1000.0):
                        "cut_power": 0.0, "lost_roulette": 0.0, "lost_reweight": 0.0}}
 
 
-def write_png(bpy, path):
-    image = bpy.data.images.new("chart", 8, 4)
-    image.filepath_raw, image.file_format = str(path), "PNG"
-    image.save()
-    bpy.data.images.remove(image)
+def packed_chart(bpy, obj):
+    """A packed chart image of ``obj``, named by its ``greenflux_chart`` as a trace leaves it
+    (tests/test_blender_charts.py traces for real)."""
+    image = bpy.data.images.new(f"GreenFlux chart: {obj.name}", 8, 4)
+    image.pack()
+    obj["greenflux_chart"] = image.name
+    return image
 
 
 @pytest.mark.parametrize("attribute", [ident for ident, _, _ in DISPLAY_ATTRIBUTES])
-def test_results_panel_with_a_result(blender, panels, tmp_path, attribute):
+def test_results_panel_with_a_result(blender, panels, attribute):
     obj = mesh_object(blender, "bench")
     attr = obj.data.attributes.new(attribute, "FLOAT", "FACE")
     attr.data.foreach_set("value", [0.5, 2.0])
-    write_png(blender, tmp_path / "bench.png")
-    obj["greenflux_chart"] = str(tmp_path / "bench.png")
+    image = packed_chart(blender, obj)
     props = blender.context.scene.greenflux
     props.display_attribute = attribute
     props.result_json = json.dumps(traced_result("bench"))
@@ -326,9 +327,9 @@ def test_results_panel_with_a_result(blender, panels, tmp_path, attribute):
     for label in ("Emitted", "Absorbed", "Escaped", "Cut / lost"):
         assert label in rec.labels
     assert "985 W (98.5 %)" in rec.labels
-    # the chart image comes from the add-on's preview collection, at the size asked for
+    # the chart is the packed image's own preview (icon id 0 headless: no icons there), enlarged
     assert [icon["scale"] for icon in rec.icons] == [8]
-    assert rec.icons[0]["icon_value"] == panels.charts.chart_icon_id(obj)
+    assert rec.icons[0]["icon_value"] == image.preview.icon_id == panels.charts.chart_icon_id(obj)
 
 
 def test_results_panel_legend_of_the_colours_on_the_model(blender, panels):

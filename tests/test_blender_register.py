@@ -3,7 +3,6 @@ Blender's types, and register -> unregister -> register works (as disabling and 
 extension does). The ``blender`` fixture registers first and unregisters last; the cycles are
 run explicitly inside."""
 
-import bpy.utils.previews
 
 import greenflux
 from greenflux import operators, panels, properties
@@ -59,21 +58,3 @@ def test_settings_survive_re_registering(blender):
     greenflux.register()
     assert mat.greenflux.reflectance == 0.125
     assert blender.context.scene.greenflux.photons == 12_345
-
-
-def test_unregister_removes_the_preview_collection(blender, tmp_path):
-    image = blender.data.images.new("chart", 4, 4)
-    image.filepath_raw, image.file_format = str(tmp_path / "chart.png"), "PNG"
-    image.save()
-    obj = blender.data.objects.new("bench", None)
-    obj["greenflux_chart"] = str(tmp_path / "chart.png")
-    assert charts.chart_icon_id(obj) is not None  # loaded into the collection
-    open_before = set(bpy.utils.previews._uuid_open)
-    ours = charts._previews._uuid
-    assert ours in open_before
-    greenflux.unregister()
-    assert bpy.utils.previews._uuid_open == open_before - {ours}
-    assert charts.chart_icon_id(obj) is None
-    greenflux.register()
-    assert charts.is_open() and charts._previews._uuid in bpy.utils.previews._uuid_open
-    assert charts.chart_icon_id(obj) is not None

@@ -106,6 +106,8 @@ def _no_greenflux_data(bpy):
     _no_greenflux_attributes(bpy)
     for scene in bpy.data.scenes:
         assert scene.greenflux.result_json == ""
+    assert [o.name for o in bpy.data.objects if "greenflux_chart" in o] == []
+    assert [i.name for i in bpy.data.images if i.name.startswith("GreenFlux chart")] == []
 
 
 def test_point_lamp_over_black_plane_gives_intensity_times_solid_angle(blender, tmp_path):
