@@ -11,6 +11,7 @@ override, object, lamp, setting), with nothing written; 130 interrupted (partial
 
 from __future__ import annotations
 
+import math
 import os
 import sys
 import time
@@ -25,7 +26,9 @@ class BatchInputError(Exception):
 
 class ProgressBar:
     """One line on a terminal stream, rewritten with ``\\r``: percent, current relative error of
-    the total absorbed power, and the estimated time left (from the trace time so far)."""
+    the total absorbed power, and the estimated time left (from the trace time so far). For a
+    target-accuracy run the error is the stopping figure's, shown against the target, and the
+    time left is the job's own estimate (to the target, the photon cap or the time limit)."""
 
     def __init__(self, stream=None, width=30, enabled=True, min_interval_s=0.1):
         self.stream = stream or sys.stderr
@@ -33,24 +36,29 @@ class ProgressBar:
         self._last = -1.0
 
     @staticmethod
-    def line(fraction: float, relative_error: float, elapsed_s: float, width: int = 30) -> str:
+    def line(fraction: float, relative_error: float, elapsed_s: float, width: int = 30,
+             target_error: float | None = None, eta_s: float | None = None) -> str:
         fraction = min(max(fraction, 0.0), 1.0)
         filled = int(round(fraction * width))
         err = "  err   --  " if relative_error != relative_error else f"  err ±{100 * relative_error:.3g}%"
+        if target_error is not None:
+            err += f" → {100 * target_error:.3g}%"
         if 0.0 < fraction < 1.0:
-            eta = f"  ETA {_clock(elapsed_s * (1.0 - fraction) / fraction)}"
+            left = elapsed_s * (1.0 - fraction) / fraction if eta_s is None else eta_s
+            eta = f"  ETA {_clock(left) if math.isfinite(left) else '--'}"
         else:
             eta = f"  {_clock(elapsed_s)}"
         return f"[{'#' * filled}{'.' * (width - filled)}] {100 * fraction:5.1f}%{err}{eta}"
 
-    def update(self, fraction, relative_error, elapsed_s, force=False):
+    def update(self, fraction, relative_error, elapsed_s, force=False, target_error=None, eta_s=None):
         if not self.enabled:
             return
         now = time.monotonic()
         if not force and now - self._last < self.min_interval_s:
             return
         self._last = now
-        self.stream.write("\r" + self.line(fraction, relative_error, elapsed_s, self.width) + "  ")
+        line = self.line(fraction, relative_error, elapsed_s, self.width, target_error, eta_s)
+        self.stream.write("\r" + line + "  ")
         self.stream.flush()
 
     def close(self):
@@ -96,6 +104,19 @@ def _override(props, name: str, value):
     setattr(props, name, value)
 
 
+def _override_accuracy(props, target_error, time_limit):
+    """Set the target-accuracy properties from the command line, refusing values they cannot hold."""
+    for flag, value, name in (("--target-error", target_error, "target_error"), ("--time-limit", time_limit, "time_limit_s")):
+        if value is None:
+            continue
+        rna = props.bl_rna.properties[name]
+        if not (math.isfinite(value) and value > 0.0 and rna.hard_min <= value <= rna.hard_max):
+            raise BatchInputError(f"{flag} {value:g}: must be above 0 and within {rna.hard_min:g}..{rna.hard_max:g}")
+        setattr(props, name, value)
+    if target_error is not None:
+        props.use_target_error = True
+
+
 def open_blend(path) -> Path:
     """Open ``path`` as the current Blender file (bad input: BatchInputError naming the file)."""
     import bpy
@@ -126,7 +147,8 @@ def trace_current(scene, out_dir, save=False, progress=True, source=None):
     import bpy
 
     from .bridge.export import ExportError, export_scene, settings_from_props
-    from .bridge.results import PolygonStatistics, write_results
+    from .bridge.charts import store_results
+    from .bridge.results import PolygonStatistics
     from .core.errors import InputError
     from .core.report_files import write_reports
     from .core.settings import TraceSettings
@@ -145,6 +167,8 @@ def trace_current(scene, out_dir, save=False, progress=True, source=None):
         print(f"greenflux: warning: {warning}", file=sys.stderr)
     objects = measured(exp)
     extra = {"source": {"blend_file": source, "scene": scene.name}, "warnings": list(exp.warnings)}
+    target = settings.target_error
+    progressive = settings.progressive
     try:
         job = TraceJob(exp.scene, settings)
     except InputError as e:
@@ -157,23 +181,39 @@ def trace_current(scene, out_dir, save=False, progress=True, source=None):
             while not job.done:
                 job.run_batch()
                 polygons.observe(job)
-                bar.update(job.progress, job.relative_error(), job.trace_s, force=job.done)
+                bar.update(job.progress, job.relative_error(), job.trace_s, force=job.done, target_error=target,
+                           eta_s=job.estimated_seconds_left() if progressive else None)
         except KeyboardInterrupt:
             bar.close()
             if job.batches_done >= 2:
-                paths = write_reports(out_dir, job.result(partial=True), objects, extra=extra)
+                partial = job.result(partial=True)
+                paths = write_reports(out_dir, partial, objects, extra={**extra, **run_figures(partial)})
                 print(f"greenflux: interrupted; partial results ({job.photons_done} photons) in "
                       f"{paths['json'].parent}", file=sys.stderr)
             raise
         bar.close()
         result = job.result()
-    paths = write_reports(out_dir, result, objects, extra=extra)
+    paths = write_reports(out_dir, result, objects, extra={**extra, **run_figures(result)})
     if save:
-        stored = write_results(scene, exp, result, polygons)
+        stored = store_results(scene, exp, result, polygons)
         for warning in stored.get("warnings", [])[len(exp.warnings):]:  # those of writing back
             print(f"greenflux: warning: {warning}", file=sys.stderr)
         bpy.ops.wm.save_mainfile()
     return result, exp, paths
+
+
+def run_figures(result) -> dict:
+    """How the run ended and what it used, for ``results.json``: ``target_met`` (None for a
+    fixed-photon run), ``rel_error`` (of the stopping figure), ``stop_reason``, the target asked
+    for, GPU bytes per component and the shader's compiled-in features."""
+    s = result.settings
+    return {"target_met": result.target_met,
+            "rel_error": result.rel_error if math.isfinite(result.rel_error) else None,
+            "stop_reason": result.stop_reason,
+            "target": {"target_error": s.target_error, "time_limit_s": s.time_limit,
+                       "figure": list(s.target) if isinstance(s.target, tuple) else s.target,
+                       "photon_cap": s.photons if s.progressive else None},
+            "memory_bytes": dict(result.memory), "features": dict(result.features)}
 
 
 def summary(result, objects, top=5) -> str:
@@ -187,8 +227,11 @@ def summary(result, objects, top=5) -> str:
     return "\n".join(lines)
 
 
-def run(path, photons=None, seed=None, out=None, save=False, progress=True) -> int:
-    """The ``run`` command; returns the exit code. Errors are one line on stderr."""
+def run(path, photons=None, seed=None, out=None, save=False, progress=True, target_error=None,
+        time_limit=None) -> int:
+    """The ``run`` command; returns the exit code. Errors are one line on stderr. ``target_error``
+    (a fraction, e.g. 0.01) and ``time_limit`` (s) override the scene's; ``photons`` is then the
+    upper bound."""
     path = Path(path)
     out = Path(out) if out is not None else path.with_name(f"{path.stem}-greenflux")
     registered = False
@@ -202,6 +245,7 @@ def run(path, photons=None, seed=None, out=None, save=False, progress=True) -> i
         for name, value in (("photons", photons), ("seed", seed)):
             if value is not None:
                 _override(scene.greenflux, name, value)
+        _override_accuracy(scene.greenflux, target_error, time_limit)
         result, exp, paths = trace_current(scene, out, save=save, progress=progress, source=str(path))
     except BatchInputError as e:
         print(f"greenflux run: {e}", file=sys.stderr)

@@ -12,7 +12,7 @@ import sys
 def run(args) -> int:
     from .batch import run as run_blend
     return run_blend(args.file, photons=args.photons, seed=args.seed, out=args.out, save=args.save,
-                     progress=not args.quiet)
+                     progress=not args.quiet, target_error=args.target_error, time_limit=args.time_limit)
 
 
 def demo(args) -> int:
@@ -37,12 +37,33 @@ def paper_demo(photons: int) -> int:
     print(f"spectral strategy: {res.spectral_strategy}; traced in {t['trace_s']:.2f} s: "
           f"{photons / t['trace_s']:.3g} photons/s, {res.segments / t['trace_s']:.3g} ray segments/s; "
           f"BVH built in {t['bvh_build_s']:.3f} s")
+    print(f"GPU memory: {_mib(res.memory)}; compiled in: {_features(res.features)}")
     print(res.summary())
     top = sorted(res.objects, key=res.total, reverse=True)[:5]
     print("most absorbing objects (W ± 1σ):")
     for name in top:
         print(f"  {name:<10} {res.total(name):10.4f} ± {res.total_stderr(name):.4f}")
     return 0
+
+
+def _mib(memory: dict) -> str:
+    """E.g. "1.99 MiB (triangles 1.1 MiB, bvh_nodes 614 KiB, ...)": the larger components first."""
+    parts = sorted(((v, k) for k, v in memory.items() if k != "total" and v), reverse=True)
+    return f"{_size(memory.get('total', 0))} (" + ", ".join(f"{k} {_size(v)}" for v, k in parts) + ")"
+
+
+def _size(n_bytes: int) -> str:
+    for unit, scale in (("GiB", 2**30), ("MiB", 2**20), ("KiB", 2**10)):
+        if n_bytes >= scale:
+            return f"{n_bytes / scale:.3g} {unit}"
+    return f"{n_bytes} B"
+
+
+def _features(defines: dict) -> str:
+    """The feature switches that are on, and the sizes, of the shader's #defines."""
+    on = [k for k, v in defines.items() if v is True]
+    sizes = [f"{k}={v}" for k, v in defines.items() if not isinstance(v, bool)]
+    return " ".join(on + sizes)
 
 
 def bench(args) -> int:
@@ -62,8 +83,11 @@ def main(argv=None) -> int:
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("run", help="trace a .blend headless: results.json/csv and spectrum charts")
     p.add_argument("file", help="the .blend file (its scene.greenflux settings are used)")
-    p.add_argument("--photons", type=int, help="override the scene's photon count")
+    p.add_argument("--photons", type=int, help="override the scene's photon count (with a target: the upper bound)")
     p.add_argument("--seed", type=int, help="override the scene's seed")
+    p.add_argument("--target-error", type=float, metavar="FRACTION",
+                   help="trace until every object's relative standard error is at most this (0.01 = 1 %%)")
+    p.add_argument("--time-limit", type=float, metavar="SECONDS", help="stop after this many seconds at most")
     p.add_argument("--out", help="folder for the reports (default: FILE-greenflux next to the file)")
     p.add_argument("--save", action="store_true", help="write the results into the .blend and save it")
     p.add_argument("--quiet", action="store_true", help="no progress bar")

@@ -38,7 +38,17 @@ def _reflectance_presets(self, context):
 
 
 class GreenFluxSceneSettings(bpy.types.PropertyGroup):
-    photons: IntProperty(name="Photons", default=1_000_000, min=1_000, description="Photons emitted in total")
+    photons: IntProperty(name="Photons", default=1_000_000, min=1_000,
+                         description="Photons emitted in total (with a target error: at most)")
+    use_target_error: BoolProperty(name="Target Error", default=False,
+                                   description="Trace until the objects' relative standard error reaches the "
+                                               "target (or the time limit, or the photons as an upper bound)")
+    target_error: FloatProperty(name="Target Error", default=0.01, min=1e-5, max=1.0, soft_max=0.2, step=0.1,
+                                precision=4,
+                                description="Relative 1-sigma error of every object's absorbed total "
+                                            "(objects absorbing under 0.1 % of the total excepted); 0.01 = 1 %")
+    time_limit_s: FloatProperty(name="Time Limit", default=0.0, min=0.0,
+                                description="Stop after this many seconds whatever the error (0: no limit)")
     max_depth: IntProperty(name="Max Depth", default=10, min=1, max=10_000,
                            description="Surface interactions per photon; the rest is cut by depth")
     cutoff: EnumProperty(name="Cut-off", default="NONE", items=(

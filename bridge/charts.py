@@ -10,6 +10,7 @@ the object's (its totals are summed in the panel).
 
 from __future__ import annotations
 
+import tempfile
 from pathlib import Path
 
 from ..core.errors import GreenFluxError
@@ -105,3 +106,17 @@ def attach_charts(charts):
         obj[CHART_PROPERTY] = image.name
         images.append(image)
     return images
+
+
+def store_results(bl_scene, exp, result, polygon_stats=None) -> dict:
+    """Write a finished trace into the .blend: face attributes and the result JSON
+    (bridge.results.write_results) plus the packed charts. Charts are drawn first, so that a
+    failure leaves the .blend as it was; their temporary PNG folder is removed afterwards."""
+    from .results import write_results
+
+    entries = [(o.name, o.object_name, o.is_instance) for o in exp.objects if o.measure != "NONE"]
+    with tempfile.TemporaryDirectory(prefix="greenflux-charts-") as folder:
+        charts = render_charts(folder, result, entries)
+        document = write_results(bl_scene, exp, result, polygon_stats)
+        attach_charts(charts)
+    return document

@@ -50,13 +50,20 @@ class SceneExport:
 
 
 def settings_from_props(props) -> dict:
-    """Keyword arguments of :meth:`greenflux.TraceSettings.make` from ``scene.greenflux``."""
-    return dict(photons=int(props.photons), max_depth=int(props.max_depth), seed=int(props.seed),
+    """Keyword arguments of :meth:`greenflux.TraceSettings.make` from ``scene.greenflux``; with
+    ``use_target_error`` also ``target_error`` (photons then the upper bound), and ``time_limit``
+    where one is set."""
+    kwargs = dict(photons=int(props.photons), max_depth=int(props.max_depth), seed=int(props.seed),
                 wavelengths=(typed(props.wavelength_min_nm), typed(props.wavelength_max_nm),
                              typed(props.bucket_width_nm)),
                 min_power=typed(props.min_power) if props.cutoff == "MIN_POWER" else 0.0,
                 roulette=typed(props.roulette_threshold) if props.cutoff == "ROULETTE" else 0.0,
                 spectral=props.spectral.lower(), batches=int(props.batches))
+    if props.use_target_error:
+        kwargs["target_error"] = typed(props.target_error)
+    if props.time_limit_s > 0.0:
+        kwargs["time_limit"] = typed(props.time_limit_s)
+    return kwargs
 
 
 class _LocalMesh:

@@ -105,7 +105,13 @@ def result_document(exp, result, warnings=()) -> dict:
                      "roulette": s.roulette, "spectral": s.spectral, "spectral_used": result.spectral_strategy,
                      "batches": s.batches},
         "photons": result.photons, "partial": result.partial, "device": result.device,
+        "target_met": result.target_met, "rel_error": _finite_or_none(result.rel_error),
+        "stop_reason": result.stop_reason,
         "timings": {k: float(v) for k, v in result.timings.items()}, "warnings": list(warnings)}
+
+
+def _finite_or_none(x):
+    return None if x is None or not np.isfinite(x) else float(x)
 
 
 def _set_face_floats(mesh, name, values):

@@ -48,3 +48,41 @@ class BatchStatistics:
         mean = self._dev[name] / b
         var_between = np.maximum(self._dev_sq[name] / b - mean * mean, 0.0)
         return np.sqrt(var_between * b * b / (b - 1))
+
+
+# Objects absorbing less than this share of the scene's absorbed total do not hold up a
+# target-accuracy run on the "objects" figure (their relative error stays large for long).
+NEGLIGIBLE_SHARE = 1e-3
+
+
+def relative_errors(total: np.ndarray, stderr: np.ndarray) -> np.ndarray:
+    """stderr / |total| elementwise; inf where the total is zero (its error is not yet known)."""
+    total, stderr = np.abs(np.asarray(total, dtype=np.float64)), np.asarray(stderr, dtype=np.float64)
+    return np.divide(stderr, total, out=np.full(total.shape, np.inf), where=total > 0.0)
+
+
+def figure_relative_error(stats: BatchStatistics, target, object_index: dict | None = None) -> float:
+    """Relative standard error of a run's stopping figure (see TraceSettings.target), from the
+    batch-means errors of the batches seen: ``"objects"``, ``"total"``, ``"faces95"`` or a tuple
+    of object names (``object_index`` maps names to rows). nan before two batches; inf while
+    the figure is still zero."""
+    if stats.seen < 2:
+        return float("nan")
+    if target == "total":  # row 1 of the ledger is the absorbed total
+        return float(relative_errors(stats.total("ledger_total")[1], stats.stderr("ledger_total")[1]))
+    if target == "faces95":
+        total = stats.total("face_total")
+        hit = total > 0.0  # faces never hit (shadowed, or too small to resolve) are left out
+        if not np.any(hit):
+            return float("inf")
+        # The nearest rank at or above 95 %: at least 95 % of the faces are at or below the figure.
+        rel = relative_errors(total[hit], stats.stderr("face_total")[hit])
+        return float(np.percentile(rel, 95.0, method="higher"))
+    total, stderr = stats.total("object_total"), stats.stderr("object_total")
+    if target == "objects":
+        rows = total >= NEGLIGIBLE_SHARE * total.sum()
+        if total.sum() <= 0.0:
+            return float("inf")
+    else:
+        rows = [object_index[name] for name in target]
+    return float(np.max(relative_errors(total[rows], stderr[rows])))

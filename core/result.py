@@ -16,17 +16,32 @@ class TraceResult:
     Ledger terms (W): emitted = absorbed + escaped + cut_depth + cut_power + lost_roulette +
     lost_reweight. The last two are the net power removed by Russian roulette and by the
     reweighting of full-spectrum photons at reflect/transmit choices; both average to zero.
+
+    How the run ended: ``photons`` (traced), ``stop_reason`` ("target", "time_limit",
+    "photons"; None for a partial result), ``target_met`` (bool for a target-accuracy run, None
+    for a fixed-photon one) and ``rel_error`` (relative standard error of the stopping figure,
+    ``settings.target``). What it used: ``memory`` (GPU bytes per component: bvh_nodes,
+    triangles, triangle_info, lamps, optics, spectral_tables, object_tallies, face_tallies,
+    ledger, total) and ``features`` (the #defines the shader was compiled with).
     """
 
     def __init__(self, grid: SpectralGrid, settings, objects: list[str], face_slices: dict,
                  stats, *, spectral_strategy: str, segments: int, timings: dict, device: str,
-                 lamp_power_w: np.ndarray, photons_done: int | None = None, partial: bool = False):
+                 lamp_power_w: np.ndarray, photons_done: int | None = None, partial: bool = False,
+                 target_met: bool | None = None, rel_error: float = float("nan"), stop_reason: str | None = None,
+                 memory: dict | None = None, features: dict | None = None):
         self.grid = grid
         self.settings = settings
         self.photons = settings.photons if photons_done is None else int(photons_done)
-        # A partial result (cancelled trace) is scaled up from the photons actually traced.
+        # A partial result (cancelled trace), or a target-accuracy run that stopped before its
+        # photon cap, is scaled up from the photons actually traced.
         self.partial = bool(partial)
         self._scale = settings.photons / self.photons
+        self.target_met = target_met
+        self.rel_error = float(rel_error)
+        self.stop_reason = stop_reason if stop_reason is not None or partial else "photons"
+        self.memory = dict(memory or {})
+        self.features = dict(features or {})
         self.spectral_strategy = spectral_strategy
         self.segments = int(segments)
         self.timings = dict(timings)
@@ -100,9 +115,17 @@ class TraceResult:
         for t in LEDGER_TERMS:
             lines.append(f"{t:<14}{self.ledger[t]:>16.6f}{self.ledger_stderr[t]:>14.6f}{100 * self.ledger[t] / e:>12.4f}")
         lines.append(f"ledger residual (relative): {self.ledger_residual():.3e}")
+        if self.target_met is not None:
+            lines.append(f"target {100 * self.settings.target_error:.3g} % on {_figure_name(self.settings.target)}: "
+                         f"{'met' if self.target_met else 'NOT met'}, error {100 * self.rel_error:.3g} % "
+                         f"after {self.photons:,} photons (stopped by {self.stop_reason})")
         return "\n".join(lines)
 
     def __repr__(self):
         return (f"TraceResult({self.photons} photons{' (PARTIAL)' if self.partial else ''}, {len(self._index)} objects, "
                 f"{self.grid.n_buckets} buckets, absorbed {self.ledger['absorbed']:.6g} W "
                 f"of {self.ledger['emitted']:.6g} W)")
+
+
+def _figure_name(target) -> str:
+    return ", ".join(target) if isinstance(target, tuple) else target

@@ -13,6 +13,17 @@ SPECTRAL_STRATEGIES = ("auto", "full", "sampled")
 # 64× headroom for the power gained by reweighting and roulette (a closure check catches the rest).
 MAX_BATCH_PHOTONS = 1 << 26
 MAX_SEED = 2**64 - 1
+# Target-accuracy runs: what the relative standard error is taken of (see core.batch_stats).
+TARGET_FIGURES = ("objects", "total", "faces95")
+DEFAULT_PHOTONS = 10**6
+DEFAULT_PHOTON_CAP = 10**9  # the upper bound of a target run that names none
+# Progressive batches: at least 2^14 photons each, at most 4096 of them in the cap, and at least
+# 16 before the first stopping check, so that the batch-means error the check reads has 15
+# degrees of freedom (a 16-batch estimate is within a factor 0.70-1.29 of the true error 90 % of
+# the time; fewer batches would stop runs early on lucky small estimates).
+MIN_PROGRESSIVE_BATCH = 1 << 14
+MAX_PROGRESSIVE_BATCHES = 4096
+MIN_TARGET_BATCHES = 16
 
 
 def _int(name, value, lo, hi=None):
@@ -36,6 +47,20 @@ class TraceSettings:
     spectral: "full" (each photon carries every bucket), "sampled" (one bucket per photon), or
         "auto" (grey scenes: one spectral channel per lamp spectrum, exact; otherwise "full").
     batches: independent batches the standard errors are estimated from.
+
+    Target-accuracy runs (``target_error`` and/or ``time_limit`` given) trace progressive batches
+    of equal size (:meth:`progressive_batch_photons`) until the relative standard error of the
+    ``target`` figure is at most ``target_error``, or ``time_limit`` seconds (wall clock since
+    the job was created) have passed, or ``photons`` (then the upper bound) are traced:
+    target_error: relative 1-sigma error asked for, e.g. 0.01 (None: a fixed-photon run).
+    time_limit: seconds at most (None: no limit); the only setting that makes a run depend on
+        the machine's speed.
+    target: "objects" (the largest relative error over per-object totals of objects that absorb
+        at least 1e-3 of the total absorbed), "total" (scene absorbed total), "faces95" (95th
+        percentile, nearest rank above, of per-face relative errors over the faces with per-face
+        tallies that absorbed anything: at least 95 % of them are at or below it), or a tuple of
+        object names (the largest of their relative errors).
+    min_batches: batches before the first stopping check (``batches``, at least 16).
     """
 
     photons: int = 10**6
@@ -47,10 +72,22 @@ class TraceSettings:
     spectral: str = "auto"
     batches: int = 16
     dispatch_photons: int = 1 << 18
+    target_error: float | None = None
+    time_limit: float | None = None
+    target: str | tuple = "objects"
+    min_batches: int = 16
 
     @classmethod
-    def make(cls, photons=10**6, max_depth=10, seed=1, wavelengths=(300, 800, 5), min_power=0.0,
-             roulette=0.0, spectral="auto", batches=16, dispatch_photons=1 << 18):
+    def make(cls, photons=None, max_depth=10, seed=1, wavelengths=(300, 800, 5), min_power=0.0,
+             roulette=0.0, spectral="auto", batches=16, dispatch_photons=1 << 18, *,
+             target_error=None, time_limit=None, target="objects"):
+        """Validated settings. ``photons`` defaults to 10^6, or with ``target_error`` to an upper
+        bound of 10^9."""
+        target_error = _positive("target_error", target_error, hi=1.0)
+        time_limit = _positive("time_limit", time_limit)
+        target = _target(target)
+        if photons is None:
+            photons = DEFAULT_PHOTONS if target_error is None else DEFAULT_PHOTON_CAP
         photons = _int("photons", photons, 1, 2**62)
         max_depth = _int("max_depth", max_depth, 1, 10_000)
         seed = _int("seed", seed, 0, MAX_SEED)
@@ -65,15 +102,54 @@ class TraceSettings:
             raise InputError("choose min_power (biased cut) or roulette (unbiased), not both")
         if spectral not in SPECTRAL_STRATEGIES:
             raise InputError(f"spectral must be one of {SPECTRAL_STRATEGIES}, got {spectral!r}")
+        min_batches = max(batches, MIN_TARGET_BATCHES)
+        if target_error is not None or time_limit is not None:
+            size = progressive_batch_photons(photons)
+            batches = max(-(-photons // size), min_batches)
         batches = max(batches, -(-photons // MAX_BATCH_PHOTONS))
         if photons < batches:
             batches = max(2, photons) if photons >= 2 else 2
             if photons < 2:
                 raise InputError("photons must be at least 2 (standard errors need two batches)")
         return cls(photons, max_depth, seed, grid, float(min_power), float(roulette), spectral,
-                   batches, dispatch_photons)
+                   batches, dispatch_photons, target_error, time_limit, target, min(min_batches, batches))
+
+    @property
+    def progressive(self) -> bool:
+        """True for a run that may stop before ``photons`` (a target error or a time limit)."""
+        return self.target_error is not None or self.time_limit is not None
 
     def batch_sizes(self) -> list[int]:
         """Photons per batch: as equal as integers allow."""
         base, extra = divmod(self.photons, self.batches)
         return [base + (1 if b < extra else 0) for b in range(self.batches)]
+
+
+def progressive_batch_photons(photon_cap: int) -> int:
+    """Photons per batch of a target-accuracy run with upper bound ``photon_cap``: a fixed
+    function of the cap (never of the machine's speed), so that a seed gives the same run."""
+    return min(max(-(-photon_cap // MAX_PROGRESSIVE_BATCHES), MIN_PROGRESSIVE_BATCH), MAX_BATCH_PHOTONS)
+
+
+def _positive(name, value, hi=None):
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
+            or value <= 0.0 or (hi is not None and value > hi):
+        bound = f"in (0, {hi:g}]" if hi is not None else "a positive number of seconds"
+        raise InputError(f"{name} must be {bound}, got {value!r}")
+    return float(value)
+
+
+def _target(target):
+    if isinstance(target, str):
+        if target not in TARGET_FIGURES:
+            raise InputError(f"target must be one of {TARGET_FIGURES} or a list of object names, got {target!r}")
+        return target
+    try:
+        names = tuple(target)
+    except TypeError:
+        raise InputError(f"target must be one of {TARGET_FIGURES} or a list of object names, got {target!r}") from None
+    if not names or not all(isinstance(n, str) and n for n in names):
+        raise InputError(f"target: a list of object names must name at least one object, got {target!r}")
+    return names

@@ -2,17 +2,24 @@
 
 Tallies are 64-bit fixed-point integers per batch (see shaders/tally.glsl); each batch is read back,
 checked for exact energy closure, converted to watts in float64 and added to the batch statistics.
+
+A target-accuracy run plans its photon cap in equal batches (TraceSettings.make) and stops after
+the batch at which the stopping figure's relative error reaches the target, or the time limit
+passes. Its figures are those of the batches run, scaled by planned/traced photons exactly as a
+partial result's, and its standard errors are the batch-means errors over those batches.
 """
 
 from __future__ import annotations
 
+import math
 import resource
 import time
 
 import numpy as np
 
-from ..core.batch_stats import BatchStatistics
-from ..core.result import LEDGER_TERMS, TraceResult
+from ..core.batch_stats import BatchStatistics, figure_relative_error
+from ..core.errors import InputError
+from ..core.result import TraceResult
 from ..core.scene import Scene
 from ..core.settings import TraceSettings
 from .context import describe, get_context
@@ -61,16 +68,21 @@ def _read_u64(buffer, count: int) -> np.ndarray:
     return words[:, 0].astype(np.uint64) | (words[:, 1].astype(np.uint64) << np.uint64(32))
 
 
-def trace(scene: Scene, photons=10**6, max_depth=10, seed=1, wavelengths=(300, 800, 5), *,
+def trace(scene: Scene, photons=None, max_depth=10, seed=1, wavelengths=(300, 800, 5), *,
           min_power=0.0, roulette=0.0, spectral="auto", batches=16, dispatch_photons=1 << 18,
-          context=None) -> TraceResult:
-    """Trace ``photons`` photons through ``scene``; see :class:`greenflux.core.settings.TraceSettings`.
+          target_error=None, time_limit=None, target="objects", context=None) -> TraceResult:
+    """Trace ``photons`` photons (default 10^6) through ``scene``; with ``target_error`` (e.g.
+    0.01) and/or ``time_limit`` (s) trace until the ``target`` figure's relative standard error
+    is at most ``target_error``, the time is up, or ``photons`` (then an upper bound, default
+    10^9) are traced: ``res.target_met``, ``res.rel_error``, ``res.photons`` and
+    ``res.stop_reason`` say how it ended. See :class:`greenflux.core.settings.TraceSettings`.
 
     Raises InputError for a bad scene or setting and GLContextError without a usable context; in
     both cases nothing has been traced.
     """
     settings = TraceSettings.make(photons, max_depth, seed, wavelengths, min_power, roulette, spectral,
-                                  batches, dispatch_photons)
+                                  batches, dispatch_photons, target_error=target_error,
+                                  time_limit=time_limit, target=target)
     with TraceJob(scene, settings, context) as job:
         while not job.done:
             job.run_batch()
@@ -82,12 +94,18 @@ class TraceJob:
     Blender operator, a progress bar) can report progress, show the current error and cancel.
 
     Validation, packing and compilation happen in the constructor: a job that exists can run.
+    ``done`` turns true after the last planned batch, or for a target-accuracy run as soon as
+    it has stopped (``stop_reason``: "target", "time_limit" or "photons").
     """
 
     def __init__(self, scene: Scene, settings: TraceSettings, context=None):
         scene.check_traceable()
         self.t_start = time.perf_counter()
         self.scene, self.settings = scene, settings
+        self._object_index = {m.name: i for i, m in enumerate(scene.meshes)}
+        _check_target(scene, settings, self._object_index)
+        self.stop_reason = None
+        self._figure_error = float("nan")
         self.geometry = PackedGeometry(scene)
         self.spectra = SpectralTables(scene, settings.wavelengths, settings.spectral, self.geometry.bounds,
                                       self.geometry.materials)
@@ -106,7 +124,8 @@ class TraceJob:
     def _upload(self):
         scene, geometry, spectra, settings, ctx = self.scene, self.geometry, self.spectra, self.settings, self.ctx
         t_compile = time.perf_counter()
-        self.program = program_for(ctx, "trace.comp", _defines(scene, geometry, spectra, settings))
+        self.features = _defines(scene, geometry, spectra, settings)
+        self.program = program_for(ctx, "trace.comp", self.features)
         self.compile_s = time.perf_counter() - t_compile
         nc, nobj = spectra.n_channels, len(scene.meshes)
         lamps = _pack_lamps(scene, geometry.bounds, geometry.origin, spectra.lamp_group)
@@ -124,6 +143,7 @@ class TraceJob:
         self._tallies = {b: ctx.buffer(reserve=8 * n) for b, n in self._tally_sizes.items()}
         self._buffers = list(self._inputs.values()) + list(self._tallies.values())
         self.gpu_bytes = sum(b.size for b in self._buffers)
+        self.memory = _memory(self._inputs, self._tallies)
         program = self.program
         program["u_max_depth"] = settings.max_depth
         program["u_ray_offset"] = geometry.ray_offset_m
@@ -137,12 +157,55 @@ class TraceJob:
     # -- running --------------------------------------------------------------------------------
     @property
     def done(self) -> bool:
-        return self.batches_done == len(self._sizes)
+        return self.stop_reason is not None
+
+    @property
+    def elapsed_s(self) -> float:
+        """Wall-clock seconds since the job was created (what ``time_limit`` is measured in)."""
+        return time.perf_counter() - self.t_start
 
     @property
     def progress(self) -> float:
-        """Fraction of the photons traced so far."""
-        return self.photons_done / self.settings.photons
+        """Fraction of the photons traced so far; for a target-accuracy run the furthest of that,
+        the time used of the limit and the error's way to the target ((target/error)², as the
+        error falls as 1/sqrt(N)), below 1 until the run has stopped."""
+        photons = self.photons_done / self.settings.photons
+        s = self.settings
+        if not s.progressive or self.done:
+            return 1.0 if self.done else photons
+        parts = [photons]
+        if s.time_limit is not None:
+            parts.append(self.elapsed_s / s.time_limit)
+        err = self._figure_error
+        if s.target_error is not None and math.isfinite(err) and err > 0.0:
+            parts.append((s.target_error / err) ** 2)
+        return min(max(parts), 0.999)
+
+    def estimated_seconds_to_target(self) -> float:
+        """Trace seconds still needed for the target error, from the error falling as 1/sqrt(N):
+        t_so_far · ((error/target)² − 1); 0 once it is met, nan without a target or an estimate."""
+        s, err = self.settings, self._figure_error
+        if s.target_error is None or math.isnan(err):
+            return float("nan")
+        if err <= s.target_error:
+            return 0.0
+        return self.trace_s * ((err / s.target_error) ** 2 - 1.0)
+
+    def estimated_seconds_left(self) -> float:
+        """Seconds until the run stops, whichever comes first: the target, the photon cap (at the
+        speed so far) or the time limit; 0 when done, nan before anything is known."""
+        if self.done:
+            return 0.0
+        s = self.settings
+        left = []
+        if self.photons_done:
+            left.append(self.trace_s * (s.photons - self.photons_done) / self.photons_done)
+        if s.time_limit is not None:
+            left.append(max(s.time_limit - self.elapsed_s, 0.0))
+        to_target = self.estimated_seconds_to_target()
+        if not math.isnan(to_target):
+            left.append(to_target)
+        return min(left) if left else float("nan")
 
     def run_batch(self):
         """Trace the next batch, read its tallies back and add them to the statistics."""
@@ -168,6 +231,19 @@ class TraceJob:
         self.photons_done += batch_photons
         self.batches_done += 1
         self.trace_s += time.perf_counter() - t0
+        self._figure_error = figure_relative_error(self.stats, self.settings.target, self._object_index)
+        self.stop_reason = self._stop_reason()
+
+    def _stop_reason(self):
+        """Why the run stops after the batch just traced, or None to go on."""
+        s, n = self.settings, self.batches_done
+        if s.target_error is not None and n >= s.min_batches and self._figure_error <= s.target_error:
+            return "target"
+        if n == len(self._sizes):
+            return "photons"
+        if s.time_limit is not None and n >= 2 and self.elapsed_s >= s.time_limit:
+            return "time_limit"
+        return None
 
     def _accumulate(self, counts, batch_photons):
         spectra, nc, nobj = self.spectra, self.spectra.n_channels, len(self.scene.meshes)
@@ -187,7 +263,10 @@ class TraceJob:
                        face_total=face_w.sum(axis=1), ledger=ledger_w, ledger_total=ledger_w.sum(axis=1))
 
     def relative_error(self) -> float:
-        """Current relative standard error of the total absorbed power (nan before two batches)."""
+        """Current relative standard error of the total absorbed power, or for a target-accuracy
+        run of its stopping figure (nan before two batches)."""
+        if self.settings.target_error is not None:
+            return self._figure_error
         if self.batches_done < 2:
             return float("nan")
         i = 1  # "absorbed" in the ledger
@@ -205,11 +284,14 @@ class TraceJob:
                    "compile_s": self.compile_s, "trace_s": self.trace_s,
                    "total_s": time.perf_counter() - self.t_start, "gpu_bytes": self.gpu_bytes,
                    "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}
+        target_met = None if self.settings.target_error is None else self.stop_reason == "target"
         return TraceResult(self.settings.wavelengths, self.settings, [m.name for m in self.scene.meshes],
                            self.geometry.face_slices, self.stats, spectral_strategy=self.spectra.strategy,
                            segments=self.segments, timings=timings, device=self.device,
                            lamp_power_w=self.spectra.lamp_power_w,
-                           photons_done=self.photons_done, partial=not self.done)
+                           photons_done=self.photons_done, partial=not self.done,
+                           target_met=target_met, rel_error=self._figure_error, stop_reason=self.stop_reason,
+                           memory=self.memory, features=self.features)
 
     def release(self):
         """Free the GPU buffers (the compiled program stays cached on the context)."""
@@ -224,6 +306,34 @@ class TraceJob:
 
     def __exit__(self, *exc):
         self.release()
+
+
+# GPU buffers by what they hold (bindings as in shaders/trace.comp).
+MEMORY_COMPONENTS = {"bvh_nodes": (0,), "triangles": (1,), "triangle_info": (2, 3), "lamps": (4, 5),
+                     "optics": (6,), "spectral_tables": (10,)}
+TALLY_COMPONENTS = {"object_tallies": 7, "face_tallies": 8, "ledger": 9}
+
+
+def _memory(inputs: dict, tallies: dict) -> dict:
+    """GPU bytes per component of a job, and their total."""
+    out = {name: sum(inputs[b].size for b in bindings if b in inputs)
+           for name, bindings in MEMORY_COMPONENTS.items()}
+    out.update({name: tallies[b].size for name, b in TALLY_COMPONENTS.items()})
+    listed = {b for bindings in MEMORY_COMPONENTS.values() for b in bindings}
+    out["other"] = sum(buf.size for b, buf in inputs.items() if b not in listed)
+    out["total"] = sum(out.values())
+    return out
+
+
+def _check_target(scene: Scene, settings: TraceSettings, object_index: dict):
+    """A stopping figure must exist in the scene (InputError naming what is missing)."""
+    target = settings.target
+    if target == "faces95" and not any(m.per_face for m in scene.meshes):
+        raise InputError("target 'faces95' needs per-face tallies: no object is measured per face")
+    if isinstance(target, tuple):
+        missing = [name for name in target if name not in object_index]
+        if missing:
+            raise InputError(f"target: no object named {', '.join(map(repr, missing))} in the scene")
 
 
 def _check_closure(terms: np.ndarray, batch_photons: int):

@@ -9,15 +9,14 @@ runs to completion. Nothing in the .blend changes until the trace has finished.
 from __future__ import annotations
 
 import math
-import tempfile
 import time
 
 import bpy
 
-from ..bridge.charts import attach_charts, render_charts
+from ..bridge.charts import store_results
 from ..bridge.export import export_scene, settings_from_props
 from ..bridge.results import PolygonStatistics, clear_results, false_colour, load_document, store_legend, \
-    traced_meshes, write_results
+    traced_meshes
 from ..core.errors import GreenFluxError
 from ..core.settings import TraceSettings
 from ..gpu.tracer import TraceJob
@@ -81,13 +80,7 @@ class TraceRun:
                 result = self.job.result()
         finally:
             self.job.release()
-        entries = [(o.name, o.object_name, o.is_instance) for o in self.exp.objects if o.measure != "NONE"]
-        # Charts are drawn before anything is written, so that a failure leaves the .blend as it was;
-        # the PNGs are packed into the .blend and their folder removed.
-        with tempfile.TemporaryDirectory(prefix="greenflux-charts-") as folder:
-            charts = render_charts(folder, result, entries)
-            document = write_results(self.bl_scene, self.exp, result, self.polygons)
-            attach_charts(charts)
+        document = store_results(self.bl_scene, self.exp, result, self.polygons)
         emitted, absorbed = result.ledger["emitted"], result.ledger["absorbed"]
         relative = result.ledger_stderr["absorbed"] / absorbed if absorbed else float("nan")
         summary = (f"GreenFlux: {result.photons:,} photons in {_duration(result.timings['total_s'])}"

@@ -35,10 +35,16 @@ def draw_trace_button(layout, props=None):
     row.operator(TRACE_OPERATOR, text="Trace", icon="LIGHT_SUN")
 
 
+def photons_label(props) -> str:
+    """With a target error the photon count is the upper bound of the run."""
+    return "Photons (max)" if props.use_target_error else "Photons"
+
+
 def draw_photons(layout, props):
     col = layout.column(align=True)
-    col.prop(props, "photons")
+    col.prop(props, "photons", text=photons_label(props))
     col.prop(props, "max_depth")
+    draw_accuracy(layout, props)
     layout.prop(props, "cutoff")
     if props.cutoff == "MIN_POWER":
         layout.prop(props, "min_power")
@@ -47,6 +53,16 @@ def draw_photons(layout, props):
     col = layout.column(align=True)
     col.prop(props, "seed")
     col.prop(props, "batches")
+
+
+def draw_accuracy(layout, props):
+    """Target-accuracy run: the error asked for (photons become the upper bound) and a time limit."""
+    row = layout.row(heading="Target Error")
+    row.prop(props, "use_target_error", text="")
+    sub = row.row()
+    sub.active = props.use_target_error
+    sub.prop(props, "target_error", text="")
+    layout.prop(props, "time_limit_s", text="Time Limit (s)")
 
 
 def draw_spectral_range(layout, props):

@@ -8,7 +8,6 @@ the net power lost to roulette averages to zero.
 
 import math
 
-import numpy as np
 import pytest
 
 import greenflux as gf

@@ -128,7 +128,7 @@ def test_bucket_means_exact_against_fine_trapezoid():
     reference = trapezoid(s(x), x, axis=1)
     # Trapezoid error on a piecewise-linear function comes only from the sub-intervals holding a
     # kink: at most h^2 |slope change| / 8 for each kink (edges are nodes of x).
-    w, v = s.wavelengths_nm, s.values
+    w = s.wavelengths_nm
     kinks = np.abs(np.diff(np.diff(v) / np.diff(w)))
     inside = (w[1:-1] > g.start_nm) & (w[1:-1] < g.end_nm)
     bucket = np.searchsorted(g.edges_nm, w[1:-1][inside]) - 1
@@ -225,7 +225,7 @@ def test_watts_per_umol_s_analytic_spectra():
 
 def test_watts_per_umol_s_against_simpson():
     s = random_spectrum(np.random.default_rng(5), 380, 780, 400)
-    w, v = s.wavelengths_nm, s.values
+    w = s.wavelengths_nm
     mid = 0.5 * (w[:-1] + w[1:])
     f = lambda x: s(x) * umol_per_joule(x)  # noqa: E731  quadratic per segment: Simpson exact
     photons = np.sum(np.diff(w) / 6 * (f(w[:-1]) + 4 * f(mid) + f(w[1:])))
