@@ -35,3 +35,20 @@ def triangle_midpoint_rule(n: int) -> np.ndarray:
     a = np.concatenate([(i[up] + 1 / 3), (i[down] + 2 / 3)]) / n
     b = np.concatenate([(j[up] + 1 / 3), (j[down] + 2 / 3)]) / n
     return np.stack([a, b], axis=1)
+
+
+class GeometryWarning(UserWarning):
+    """Geometry that traces, but not as the user probably meant (e.g. zero-area faces)."""
+
+
+def zero_area_faces(triangles: np.ndarray, rel_tol: float = 1e-12) -> np.ndarray:
+    """Indices of faces whose area is below ``rel_tol`` × (longest edge)² (points, lines, slivers).
+
+    Such faces can never be hit (the ray test rejects a zero determinant) and absorb nothing; they
+    are reported, not removed, so face indices stay those of the user's mesh.
+    """
+    t = np.asarray(triangles, dtype=np.float64)
+    e1, e2, e3 = t[:, 1] - t[:, 0], t[:, 2] - t[:, 0], t[:, 2] - t[:, 1]
+    longest_sq = np.max([np.einsum("ij,ij->i", e, e) for e in (e1, e2, e3)], axis=0)
+    twice_area = np.linalg.norm(np.cross(e1, e2), axis=1)
+    return np.flatnonzero(twice_area <= 2.0 * rel_tol * longest_sq)

@@ -7,11 +7,13 @@ a greenhouse in projected map coordinates keeps its precision.
 from __future__ import annotations
 
 import time
+import warnings
 
 import numpy as np
 
 from ..core.bvh import build_bvh
 from ..core.errors import InputError
+from ..core.geometry import GeometryWarning, zero_area_faces
 from ..core.scene import Scene
 from ..core.spectrum import SpectralGrid
 
@@ -35,6 +37,11 @@ class PackedGeometry:
         face_count = 0
         for index, mesh in enumerate(scene.meshes):
             t = mesh.triangles - self.origin
+            degenerate = zero_area_faces(t)
+            if len(degenerate):
+                warnings.warn(f"object {mesh.name!r}: {len(degenerate)} zero-area face(s) (first: face "
+                              f"{int(degenerate[0])}); they cannot be hit and absorb nothing",
+                              GeometryWarning, stacklevel=2)
             tris.append(t)
             obj.append(np.full(len(t), index, dtype=np.uint32))
             for m in mesh.materials:
@@ -69,8 +76,11 @@ class PackedGeometry:
 
     @property
     def ray_offset_m(self) -> float:
-        """Offset of a scattered ray's origin off the surface: a few float32 ulps of the scene size."""
-        return 2e-6 * self.extent_m
+        """Least offset of a scattered ray's origin off the surface, m: one float32 ulp of the scene
+        size. The shader's offset is 8 ulps of the hit triangle's coordinates (shaders/trace.comp
+        scatter_origin), so it shrinks with the local coordinates; until 2026-12 it was a fixed
+        2e-6 × scene size, which let light skip mm detail in a km scene (tests/test_extremes.py)."""
+        return 2.0**-23 * self.extent_m
 
 
 def _child_code(bvh, child: int, inner_index: np.ndarray) -> int:
@@ -110,6 +120,23 @@ def pack_nodes(bvh) -> np.ndarray:
     return out
 
 
+def shader_optics(rt: np.ndarray) -> np.ndarray:
+    """(…, 4) columns R_front, T_front, R_back, T_back → (…, 2, 4): per side (absorptance,
+    R / (R + T), T / (R + T), 0), as shaders/surface.glsl reads them.
+
+    Absorptance is formed here in float64: 1 - R - T evaluated in float32 on the GPU loses a small
+    absorptance next to R ≈ 1 (R = 1 - 1e-7 is 1 - 1.19e-7 in float32, 1 - 1e-10 is 1.0).
+    """
+    out = np.zeros(rt.shape[:-1] + (2, 4))
+    for side, (r, t) in enumerate(((rt[..., 0], rt[..., 1]), (rt[..., 2], rt[..., 3]))):
+        s = r + t
+        safe = np.where(s > 0.0, s, 1.0)
+        out[..., side, 0] = np.clip(1.0 - s, 0.0, 1.0)
+        out[..., side, 1] = np.where(s > 0.0, r / safe, 0.0)
+        out[..., side, 2] = np.where(s > 0.0, t / safe, 0.0)
+    return out
+
+
 class SpectralTables:
     """Spectral channels of one trace and the per-lamp tables the shader samples from.
 
@@ -120,8 +147,9 @@ class SpectralTables:
     def __init__(self, scene: Scene, grid: SpectralGrid, requested: str, bounds, materials):
         self.grid = grid
         self.materials = materials
-        optics = np.stack([m.bucket_optics(grid) for m in self.materials])  # (materials, buckets, 4)
-        self.has_transmission = bool(np.any(optics[:, :, [1, 3]] > 0.0))
+        raw = np.stack([m.bucket_optics(grid) for m in self.materials])  # (materials, buckets, 4)
+        self.has_transmission = bool(np.any(raw[:, :, [1, 3]] > 0.0))
+        optics = shader_optics(raw)
         lamp_w = np.stack([lamp.bucket_power_w(grid, bounds) for lamp in scene.lamps])  # (lamps, buckets)
         for lamp, row in zip(scene.lamps, lamp_w):
             if not np.all(np.isfinite(row)):

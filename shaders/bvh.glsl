@@ -10,32 +10,40 @@
 layout(std430, binding = 0) readonly buffer BvhNodes { vec4 bvh_nodes[]; };
 layout(std430, binding = 1) readonly buffer Triangles { vec4 triangles[]; };
 
-struct Hit { float t; int tri; };
+struct Hit { float t; int tri; float u; float v; };  // u, v: barycentrics of the hit on tri
 
 // Möller & Trumbore (1997). Float32 edges rebuilt from (v0, e1, e2) do not meet exactly, so the
 // barycentric bounds are widened by BARY_EPS: at 1e-7 a closed sphere leaked ~1e-7 of segments, at
 // 1e-5 none of 1.2e7 (the overlap only lets the nearer of two faces win at a shared edge).
 #define BARY_EPS 1e-5
+void intersect_triangle(int t, vec3 o, vec3 d, int skip_tri, inout Hit hit) {
+    vec3 v0 = triangles[3 * t].xyz, e1 = triangles[3 * t + 1].xyz, e2 = triangles[3 * t + 2].xyz;
+    vec3 p = cross(d, e2);
+    float det = dot(e1, p);
+    if (abs(det) < 1e-30) return;
+    float inv_det = 1.0 / det;
+    vec3 s = o - v0;
+    float u = dot(s, p) * inv_det;
+    vec3 q = cross(s, e1);
+    float v = dot(d, q) * inv_det;
+    float tt = dot(e2, q) * inv_det;
+    if (u >= -BARY_EPS && v >= -BARY_EPS && u + v <= 1.0 + BARY_EPS && tt > 0.0 && tt < hit.t && t != skip_tri) {
+        hit.t = tt;
+        hit.tri = t;
+        hit.u = u;
+        hit.v = v;
+    }
+}
+
+// llvmpipe (Mesa gallivm) ends the loops of an invocation once they have run 65535 iterations in
+// all, so a photon's path there is limited to ~65535 / (loop iterations per segment) segments
+// (~2800 in a 12-triangle box; the ledger check then fails loudly). Writing this loop out by hand
+// raised that limit but made tracing 2.7× slower on llvmpipe (PERFORMANCE.md), so it stays a loop.
 void intersect_leaf(int code, vec3 o, vec3 d, int skip_tri, inout Hit hit) {
     int c = ~code;
     int first = c >> 3;
     int last = first + (c & 7);
-    for (int t = first; t <= last; ++t) {
-        vec3 v0 = triangles[3 * t].xyz, e1 = triangles[3 * t + 1].xyz, e2 = triangles[3 * t + 2].xyz;
-        vec3 p = cross(d, e2);
-        float det = dot(e1, p);
-        if (abs(det) < 1e-30) continue;
-        float inv_det = 1.0 / det;
-        vec3 s = o - v0;
-        float u = dot(s, p) * inv_det;
-        vec3 q = cross(s, e1);
-        float v = dot(d, q) * inv_det;
-        float tt = dot(e2, q) * inv_det;
-        if (u >= -BARY_EPS && v >= -BARY_EPS && u + v <= 1.0 + BARY_EPS && tt > 0.0 && tt < hit.t && t != skip_tri) {
-            hit.t = tt;
-            hit.tri = t;
-        }
-    }
+    for (int t = first; t <= last; ++t) intersect_triangle(t, o, d, skip_tri, hit);
 }
 
 bool slab(vec3 bmin, vec3 bmax, vec3 o, vec3 inv_d, float t_max, out float t_near) {
@@ -47,7 +55,7 @@ bool slab(vec3 bmin, vec3 bmax, vec3 o, vec3 inv_d, float t_max, out float t_nea
 }
 
 Hit trace_closest(vec3 o, vec3 d, int skip_tri) {
-    Hit hit; hit.t = 3.0e38; hit.tri = -1;
+    Hit hit; hit.t = 3.0e38; hit.tri = -1; hit.u = 0.0; hit.v = 0.0;
     // Avoid 0 * inf = NaN in the slab test for axis-parallel rays.
     vec3 safe_d = mix(d, vec3(1e-30), lessThan(abs(d), vec3(1e-30)));
     vec3 inv_d = 1.0 / safe_d;

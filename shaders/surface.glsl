@@ -5,7 +5,9 @@
 
 layout(std430, binding = 2) readonly buffer TriInfo { uvec2 tri_info[]; };      // (object, face slot or ~0u)
 layout(std430, binding = 3) readonly buffer TriMaterial { uint tri_material[]; };          // per triangle
-layout(std430, binding = 6) readonly buffer Optics { vec4 optics[]; };        // (material, channel): Rf, Tf, Rb, Tb
+// (material, channel, side): absorptance A, R/(R+T), T/(R+T), - (A formed in float64 on the host,
+// so a tiny absorptance next to R ~ 1 survives float32; see gpu/packing.py shader_optics).
+layout(std430, binding = 6) readonly buffer Optics { vec4 optics[]; };
 #if SPECTRAL_FULL
 layout(std430, binding = 10) readonly buffer LampUnits { uint64_t lamp_units[]; };  // (lamp, channel) initial power
 #endif
@@ -28,21 +30,20 @@ void deposit(uvec2 info, uint channel, uint64_t absorbed) {
 #endif
 }
 
-vec2 side_optics(uint material, uint channel, bool front) {
-    vec4 rt = optics[material * uint(N_CHANNELS) + channel];
-    return front ? rt.xy : rt.zw;
+vec3 side_optics(uint material, uint channel, bool front) {
+    return optics[2u * (material * uint(N_CHANNELS) + channel) + (front ? 0u : 1u)].xyz;
 }
 
 // One channel: absorb, then reflect with probability R/(R+T), else transmit. False: photon gone.
 bool interact_single(inout uint64_t power, uint channel, uint material, bool front, uvec2 info,
                      inout Rng rng, out bool reflect_) {
-    vec2 rt = side_optics(material, channel, front);
-    uint64_t absorbed = portion(power, 1.0 - rt.x - rt.y, rng);
+    vec3 ars = side_optics(material, channel, front);
+    uint64_t absorbed = portion(power, ars.x, rng);
     deposit(info, channel, absorbed);
     power -= absorbed;
     reflect_ = true;
 #if HAS_TRANSMISSION
-    reflect_ = rng_float(rng) * (rt.x + rt.y) < rt.x;
+    reflect_ = rng_float(rng) < ars.y;
 #endif
     return power != 0UL;
 }
@@ -55,15 +56,12 @@ bool interact_full(inout uint64_t power[N_CHANNELS], uint material, bool front, 
                    inout Rng rng, out bool reflect_) {
     float reflected = 0.0, transmitted = 0.0;
     for (int c = 0; c < N_CHANNELS; ++c) {
-        vec2 rt = side_optics(material, uint(c), front);
-        uint64_t absorbed = portion(power[c], 1.0 - rt.x - rt.y, rng);
+        vec3 ars = side_optics(material, uint(c), front);
+        uint64_t absorbed = portion(power[c], ars.x, rng);
         deposit(info, uint(c), absorbed);
         power[c] -= absorbed;
-        float s = rt.x + rt.y;
-        if (s > 0.0) {
-            reflected += float(power[c]) * (rt.x / s);
-            transmitted += float(power[c]) * (rt.y / s);
-        }
+        reflected += float(power[c]) * ars.y;
+        transmitted += float(power[c]) * ars.z;
     }
     reflect_ = true;
     if (reflected + transmitted <= 0.0) {  // nothing scatters: whatever rounding left is absorbed too
@@ -77,9 +75,8 @@ bool interact_full(inout uint64_t power[N_CHANNELS], uint material, bool front, 
         float chosen = reflect_ ? p : 1.0 - p;
         bool alive = false;
         for (int c = 0; c < N_CHANNELS; ++c) {
-            vec2 rt = side_optics(material, uint(c), front);
-            float s = rt.x + rt.y;
-            float share = s > 0.0 ? (reflect_ ? rt.x : rt.y) / s : 0.0;
+            vec3 ars = side_optics(material, uint(c), front);
+            float share = reflect_ ? ars.y : ars.z;
             uint64_t before = power[c];
             uint64_t after = uint64_t(max(0.0, float(before) * (share / chosen) + rng_float(rng)));
             if (after > before) { LEDGER_ADD(LEDGER_REWEIGHT_GAIN, c, after - before); }

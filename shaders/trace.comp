@@ -55,20 +55,35 @@ uniform uint u_first_hi;
 uniform uint u_seed_lo;
 uniform uint u_seed_hi;
 uniform int u_max_depth;       // surface interactions per photon
-uniform float u_ray_offset;    // m, origin offset off a surface after scattering
+uniform float u_ray_offset;    // m, least origin offset off a surface after scattering
 uniform float u_min_power;     // fraction of initial power below which a photon is cut (USE_MIN_POWER)
 uniform float u_roulette;      // fraction of initial power below which roulette plays (USE_ROULETTE)
 
 const float UNIT = 4294967296.0;  // fixed-point units per photon power
 
-// Stochastic rounding keeps small deposits unbiased; the result never exceeds what is left.
+// Stochastic rounding keeps small deposits unbiased; the result never exceeds what is left. The
+// product is formed in double: in float32 a remainder above 2^24 units has an ulp above one unit,
+// so the random offset would be rounded away (round-to-nearest, bias up to 2^-24 of the deposit).
 uint64_t portion(uint64_t remaining, float fraction, inout Rng rng) {
     if (fraction >= 1.0) return remaining;  // black: float rounding must not leave a remainder
-    uint64_t q = uint64_t(max(0.0, float(remaining) * fraction + rng_float(rng)));
+    uint64_t q = uint64_t(max(0.0LF, double(remaining) * double(fraction) + double(rng_float(rng))));
     return min(q, remaining);
 }
 
 #include "surface.glsl"
+
+float max_abs(vec3 x) { return max(max(abs(x.x), abs(x.y)), abs(x.z)); }
+
+// Where a scattered ray starts: the hit point rebuilt from the barycentrics (its distance to the
+// triangle's plane then has a float32 error of a few ulps of |v0| + |e1| + |e2|, whatever the ray's
+// length), pushed off along the normal by 8 such ulps (2^-20), after Wächter & Binder (2019),
+// "A Fast and Robust Method for Avoiding Self-Intersection", Ray Tracing Gems ch. 6. The offset
+// follows the local coordinate magnitude, not the scene size: mm detail in a km scene survives.
+vec3 scatter_origin(Hit hit, vec3 v0, vec3 e1, vec3 e2, vec3 n_out) {
+    vec3 p = v0 + e1 * hit.u + e2 * hit.v;
+    float offset = max(u_ray_offset, (max_abs(v0) + max_abs(e1) + max_abs(e2)) * (1.0 / 1048576.0));
+    return p + n_out * offset;
+}
 
 
 void main() {
@@ -108,7 +123,7 @@ void main() {
 #endif
             break;
         }
-        vec3 p = o + d * hit.t;
+        vec3 v0 = triangles[3 * hit.tri].xyz;
         vec3 e1 = triangles[3 * hit.tri + 1].xyz, e2 = triangles[3 * hit.tri + 2].xyz;
         vec3 n = normalize(cross(e1, e2));
         bool front = dot(d, n) < 0.0;
@@ -138,7 +153,7 @@ void main() {
 #endif
         vec3 n_out = reflect_ ? n_in : -n_in;
         d = cosine_direction(n_out, rng_float(rng), rng_float(rng));
-        o = p + n_out * u_ray_offset;
+        o = scatter_origin(hit, v0, e1, e2, n_out);
         skip_tri = hit.tri;
     }
     TALLY_ADD(ledger_tally, LEDGER_SEGMENTS, uint64_t(segments));

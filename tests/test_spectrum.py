@@ -128,7 +128,7 @@ def test_bucket_means_exact_against_fine_trapezoid():
     reference = trapezoid(s(x), x, axis=1)
     # Trapezoid error on a piecewise-linear function comes only from the sub-intervals holding a
     # kink: at most h^2 |slope change| / 8 for each kink (edges are nodes of x).
-    w = s.wavelengths_nm
+    w, v = s.wavelengths_nm, s.values
     kinks = np.abs(np.diff(np.diff(v) / np.diff(w)))
     inside = (w[1:-1] > g.start_nm) & (w[1:-1] < g.end_nm)
     bucket = np.searchsorted(g.edges_nm, w[1:-1][inside]) - 1
