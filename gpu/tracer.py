@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 import resource
 import time
+import warnings
 
 import numpy as np
 
@@ -30,6 +31,8 @@ from .programs import program_for
 ESCAPED, CUT_DEPTH, CUT_POWER, ROULETTE_LOST, ROULETTE_GAIN, REWEIGHT_LOST, REWEIGHT_GAIN, EMITTED = range(8)
 CATEGORIES = 8
 WORKGROUP_SIZE = 64
+# Paths longer than this risk Mesa llvmpipe's per-invocation loop limit (tests/test_extremes.py).
+LLVMPIPE_SAFE_DEPTH = 1000
 
 
 def _pack_lamps(scene: Scene, bounds, origin, groups) -> np.ndarray:
@@ -118,6 +121,13 @@ class TraceJob:
         self._buffers = []
         with self.ctx:  # make it current: another context (Blender's, OSMesa) may be current here
             self.device = describe(self.ctx)  # moderngl caches ctx.info on first read: read it while current
+        if "llvmpipe" in self.device and settings.max_depth > LLVMPIPE_SAFE_DEPTH:
+            warnings.warn(f"max_depth {settings.max_depth} on llvmpipe: Mesa ends a shader invocation's loops "
+                          "after 65 535 iterations in all (about 2000-3000 ray segments), so very long photon "
+                          "paths may be cut; the energy-ledger check refuses most such traces, but some can "
+                          "count as escaped. Use Russian roulette or a max_depth up to "
+                          f"{LLVMPIPE_SAFE_DEPTH} on this device.", RuntimeWarning, stacklevel=3)
+        with self.ctx:
             self._upload()
 
     # -- set-up ---------------------------------------------------------------------------------

@@ -334,7 +334,11 @@ def test_reflectance_0_999_box_terminates_by_roulette_and_closes(gl):
     depth limit), P R^D is cut by depth, and roulette loses nothing, all within error. (D = 2000
     keeps every path inside llvmpipe's loop limit; the next test goes beyond it.)"""
     D = 2000
-    res = gf.trace(_white_box(), photons=3_000, seed=12, max_depth=D, roulette=0.5, batches=16)
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        res = gf.trace(_white_box(), photons=3_000, seed=12, max_depth=D, roulette=0.5, batches=16)
+    # On llvmpipe the engine warns that such depths approach the driver's loop limit.
+    assert any("llvmpipe" in str(w.message) for w in seen) == ("llvmpipe" in res.device)
     assert res.ledger["escaped"] == 0.0 and res.ledger_residual() < 1e-12
     z_ok((res.ledger["absorbed"] - 10.0 * (1 - 0.999**D)) / res.ledger_stderr["absorbed"], "absorbed")
     z_ok((res.ledger["cut_depth"] - 10.0 * 0.999**D) / res.ledger_stderr["cut_depth"], "cut_depth")
@@ -349,7 +353,7 @@ def test_paths_beyond_llvmpipe_s_loop_limit_fail_loudly(gl):
     the batch's exact ledger check then refuses the result instead of returning it. On a device
     without that limit the ledger closes and nothing escapes the closed box."""
     if "llvmpipe" in describe(gl):
-        with pytest.raises(RuntimeError, match="does not close"):
+        with pytest.raises(RuntimeError, match="does not close"), pytest.warns(RuntimeWarning, match="llvmpipe"):
             gf.trace(_white_box(), photons=640, seed=12, max_depth=10_000, batches=4)
         return
     res = gf.trace(_white_box(), photons=640, seed=12, max_depth=10_000, batches=4)
