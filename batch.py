@@ -148,7 +148,6 @@ def trace_current(scene, out_dir, save=False, progress=True, source=None):
 
     from .bridge.export import ExportError, export_scene, settings_from_props
     from .bridge.charts import store_results
-    from .bridge.results import PolygonStatistics
     from .core.errors import InputError
     from .core.report_files import write_reports
     from .core.settings import TraceSettings
@@ -173,14 +172,11 @@ def trace_current(scene, out_dir, save=False, progress=True, source=None):
         job = TraceJob(exp.scene, settings)
     except InputError as e:
         raise BatchInputError(str(e)) from None
-    # Per-polygon errors from the polygons' own batch sums, as the Trace operator writes them.
-    polygons = PolygonStatistics(exp, job)
     bar = ProgressBar(enabled=progress)
     with job:
         try:
             while not job.done:
                 job.run_batch()
-                polygons.observe(job)
                 bar.update(job.progress, job.relative_error(), job.trace_s, force=job.done, target_error=target,
                            eta_s=job.estimated_seconds_left() if progressive else None)
         except KeyboardInterrupt:
@@ -195,7 +191,7 @@ def trace_current(scene, out_dir, save=False, progress=True, source=None):
         result = job.result()
     paths = write_reports(out_dir, result, objects, extra={**extra, **run_figures(result)})
     if save:
-        stored = store_results(scene, exp, result, polygons)
+        stored = store_results(scene, exp, result)
         for warning in stored.get("warnings", [])[len(exp.warnings):]:  # those of writing back
             print(f"greenflux: warning: {warning}", file=sys.stderr)
         bpy.ops.wm.save_mainfile()

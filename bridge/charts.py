@@ -108,7 +108,7 @@ def attach_charts(charts):
     return images
 
 
-def store_results(bl_scene, exp, result, polygon_stats=None) -> dict:
+def store_results(bl_scene, exp, result) -> dict:
     """Write a finished trace into the .blend: face attributes and the result JSON
     (bridge.results.write_results) plus the packed charts. Charts are drawn first, so that a
     failure leaves the .blend as it was; their temporary PNG folder is removed afterwards."""
@@ -117,6 +117,6 @@ def store_results(bl_scene, exp, result, polygon_stats=None) -> dict:
     entries = [(o.name, o.object_name, o.is_instance) for o in exp.objects if o.measure != "NONE"]
     with tempfile.TemporaryDirectory(prefix="greenflux-charts-") as folder:
         charts = render_charts(folder, result, entries)
-        document = write_results(bl_scene, exp, result, polygon_stats)
+        document = write_results(bl_scene, exp, result)
         attach_charts(charts)
     return document

@@ -233,8 +233,9 @@ class _Exporter:
         props = getattr(original, "greenflux", None)
         measure = props.measure if props is not None else "OBJECT"
         try:
+            # per-face results are tallied per Blender polygon on the GPU (exact joint errors)
             mesh = out.scene.add_mesh(name, vertices, faces, core, per_face=measure == "FACE",
-                                      face_materials=face_materials)
+                                      face_materials=face_materials, face_groups=local.polygon_of_triangle)
         except InputError as exc:
             raise ExportError(str(exc)) from None
         data = original.data

@@ -2,9 +2,9 @@
 
 Per-face figures become FACE-domain float attributes on the original meshes (names below);
 per-object spectra, the ledger, settings and timings go to ``scene.greenflux.result_json``; the
-spectrum charts are packed images (bridge.charts). All are saved with the .blend. A core mesh
-face is a triangle of Blender's evaluated mesh; per-polygon figures are sums over each polygon's
-triangles (``ExportedObject.polygon_of_triangle``).
+spectrum charts are packed images (bridge.charts). All are saved with the .blend. The export
+triangulates Blender's polygons and tallies each polygon's triangles together (core face groups,
+``ExportedObject.polygon_of_triangle``), so per-face results are per polygon.
 Blender stores attributes as float32 (about 7 significant digits); the JSON keeps float64.
 """
 
@@ -14,7 +14,6 @@ import json
 
 import numpy as np
 
-from ..core.batch_stats import BatchStatistics
 from ..core.par import par_photon_flux_umol_s
 from .charts import remove_charts
 
@@ -27,55 +26,20 @@ UNITS = {ABSORBED: "W", ABSORBED_STDERR: "W", DENSITY: "W/m²", PPFD: "µmol m�
 ATTRIBUTES = tuple(UNITS) + (FALSE_COLOUR,)
 
 
-class PolygonStatistics:
-    """Per-polygon absorbed power with its batch-means standard error, gathered from a running
-    TraceJob: call :meth:`observe` after every ``job.run_batch()``.
-
-    The triangles of one polygon are correlated (one photon can reach both, and they share the
-    batches), so the polygon's error is estimated from its own batch sums rather than from the
-    triangles' errors in quadrature.
-    """
-
-    def __init__(self, exp, job):
-        slices = job.geometry.face_slices
-        self._polygons = {o.name: (slices[o.name], o.polygon_of_triangle, o.polygon_count)
-                          for o in exp.objects if o.measure == "FACE" and o.writable and o.name in slices}
-        self._stats = BatchStatistics(job.settings.photons, job.settings.batches)
-        self._previous, self._photons, self._total_photons = None, 0, job.settings.photons
-
-    def observe(self, job):
-        if not self._polygons:
-            return
-        running = job.stats.total("face_total").copy()
-        batch = running if self._previous is None else running - self._previous
-        self._previous = running
-        self._stats.add(job.photons_done - self._photons,
-                        **{name: np.bincount(index, weights=batch[s], minlength=n)
-                           for name, (s, index, n) in self._polygons.items()})
-        self._photons = job.photons_done
-
-    def stderr(self, name: str):
-        """1-sigma error of the polygons' absorbed power (W), scaled as a partial result is; None
-        when the object was not observed."""
-        if name not in self._polygons or self._stats.seen < 2:
-            return None
-        return self._stats.stderr(name) * (self._total_photons / self._photons)
-
-
-def polygon_figures(obj, result, polygon_stats=None) -> dict:
+def polygon_figures(obj, result) -> dict:
     """Per-polygon figures (float64) of an exported FACE object: absorbed W, its error, W/m² and
-    absorbed PPFD in µmol m⁻² s⁻¹ (PAR 400-700 nm photons, core.par). Zero-area polygons get 0 per
-    area. Without ``polygon_stats`` the error is the triangles' errors in quadrature, which ignores
-    their correlation."""
-    index, n = np.asarray(obj.polygon_of_triangle), int(obj.polygon_count)
+    absorbed PPFD in µmol m⁻² s⁻¹ (PAR 400-700 nm photons, core.par). The engine tallies each
+    polygon's triangles together (the export's face groups), so the errors are the polygons' own.
+    Zero-area polygons get 0 per area."""
+    n = int(obj.polygon_count)
     area = np.asarray(obj.polygon_area_m2, dtype=np.float64)
-    absorbed = np.bincount(index, weights=result.total(obj.name, per_face=True), minlength=n)
-    par = par_photon_flux_umol_s(result.grid, result.absorbed(obj.name, per_face=True))
-    par = np.bincount(index, weights=par, minlength=n)
-    stderr = polygon_stats.stderr(obj.name) if polygon_stats is not None else None
-    if stderr is None:
-        stderr = np.sqrt(np.bincount(index, weights=result.total_stderr(obj.name, per_face=True) ** 2,
-                                     minlength=n))
+    absorbed = np.zeros(n)
+    rows = result.total(obj.name, per_face=True)
+    absorbed[: len(rows)] = rows  # polygons after the last traced one (no triangles) absorb nothing
+    stderr = np.zeros(n)
+    stderr[: len(rows)] = result.total_stderr(obj.name, per_face=True)
+    par = np.zeros(n)
+    par[: len(rows)] = par_photon_flux_umol_s(result.grid, result.absorbed(obj.name, per_face=True))
 
     def per_area(x):
         return np.divide(x, area, out=np.zeros(n), where=area > 0.0)
@@ -124,7 +88,7 @@ def _set_face_floats(mesh, name, values):
     attr.data.foreach_set("value", np.ascontiguousarray(values, dtype=np.float32))
 
 
-def write_results(bl_scene, exp, result, polygon_stats=None) -> dict:
+def write_results(bl_scene, exp, result) -> dict:
     """Replace the scene's GreenFlux results with ``result`` of the export ``exp``; return the
     document stored in ``bl_scene.greenflux.result_json`` (its "warnings" name every FACE object
     whose per-face figures could not be written to its mesh)."""
@@ -149,7 +113,7 @@ def write_results(bl_scene, exp, result, polygon_stats=None) -> dict:
                             "with another measured object")
         else:
             written.add(mesh.name_full)
-            figures.append((mesh, polygon_figures(obj, result, polygon_stats)))
+            figures.append((mesh, polygon_figures(obj, result)))
     document = result_document(exp, result, list(exp.warnings) + warnings)
     text = json.dumps(document)
     clear_results(bl_scene)

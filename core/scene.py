@@ -14,10 +14,12 @@ class Mesh:
     ``face_materials`` the index of each face's material in it, as Blender's material slots).
 
     ``per_face`` keeps absorbed power per face (memory: faces × buckets × 8 bytes on the GPU);
-    otherwise only the object's total is tallied.
+    otherwise only the object's total is tallied. ``face_groups`` (an index per triangle) tallies
+    triangles together, e.g. the triangles of one Blender polygon: per-face results then have one
+    row per group (0 .. max index), with their exact joint error.
     """
 
-    def __init__(self, name, vertices, faces, material, per_face=False, face_materials=None):
+    def __init__(self, name, vertices, faces, material, per_face=False, face_materials=None, face_groups=None):
         if not isinstance(name, str) or not name:
             raise InputError(f"mesh name must be a non-empty string, got {name!r}")
         self.name = name
@@ -63,6 +65,18 @@ class Mesh:
             raise InputError(f"object {name!r}: face_materials must be {len(f)} integers in 0..{len(materials) - 1}")
         self.materials, self.face_materials = materials, fm.astype(np.int64)
         self.per_face = bool(per_face)
+        if face_groups is None:
+            self.face_groups = np.arange(len(f), dtype=np.int64)
+        else:
+            g = np.asarray(face_groups)
+            if g.shape != (len(f),) or not np.issubdtype(g.dtype, np.integer) or (len(g) and g.min() < 0):
+                raise InputError(f"object {name!r}: face_groups must be {len(f)} integers >= 0 (a group per face)")
+            self.face_groups = g.astype(np.int64)
+
+    @property
+    def face_result_count(self) -> int:
+        """Rows of the per-face results: faces, or face groups when ``face_groups`` was given."""
+        return int(self.face_groups.max()) + 1 if len(self.face_groups) else 0
 
     @property
     def material(self) -> Material:
@@ -98,10 +112,11 @@ class Scene:
         self.lamps: list[Lamp] = []
         self._names: set[str] = set()
 
-    def add_mesh(self, name, vertices, faces, material, per_face=False, face_materials=None) -> Mesh:
+    def add_mesh(self, name, vertices, faces, material, per_face=False, face_materials=None,
+                 face_groups=None) -> Mesh:
         if name in self._names:
             raise InputError(f"object {name!r} is already in the scene: names must be unique")
-        mesh = Mesh(name, vertices, faces, material, per_face, face_materials)
+        mesh = Mesh(name, vertices, faces, material, per_face, face_materials, face_groups)
         self.meshes.append(mesh)
         self._names.add(name)
         return mesh

@@ -50,10 +50,11 @@ class PackedGeometry:
                     self.materials.append(m)
             lookup = np.array([material_index[id(m)] for m in mesh.materials], dtype=np.uint32)
             material.append(lookup[mesh.face_materials])
-            if mesh.per_face:
-                slot.append(np.arange(face_count, face_count + len(t), dtype=np.uint32))
-                self.face_slices[mesh.name] = slice(face_count, face_count + len(t))
-                face_count += len(t)
+            if mesh.per_face:  # one tally slot per face, or per face group
+                rows = mesh.face_result_count
+                slot.append((face_count + mesh.face_groups).astype(np.uint32))
+                self.face_slices[mesh.name] = slice(face_count, face_count + rows)
+                face_count += rows
             else:
                 slot.append(np.full(len(t), NO_FACE_SLOT, dtype=np.uint32))
         self.face_count = face_count

@@ -15,7 +15,7 @@ import bpy
 
 from ..bridge.charts import store_results
 from ..bridge.export import export_scene, settings_from_props
-from ..bridge.results import PolygonStatistics, clear_results, false_colour, load_document, store_legend, \
+from ..bridge.results import clear_results, false_colour, load_document, store_legend, \
     traced_meshes
 from ..core.errors import GreenFluxError
 from ..core.settings import TraceSettings
@@ -46,7 +46,6 @@ class TraceRun:
         self.bl_scene = bl_scene
         self.exp = export_scene(depsgraph, bl_scene)
         self.job = TraceJob(self.exp.scene, TraceSettings.make(**settings_from_props(bl_scene.greenflux)))
-        self.polygons = PolygonStatistics(self.exp, self.job)
         self.t_start = time.perf_counter()
 
     @property
@@ -58,7 +57,6 @@ class TraceRun:
         t0 = time.perf_counter()
         while not self.job.done:
             self.job.run_batch()
-            self.polygons.observe(self.job)
             if budget_s is not None and time.perf_counter() - t0 >= budget_s:
                 break
 
@@ -80,7 +78,7 @@ class TraceRun:
                 result = self.job.result()
         finally:
             self.job.release()
-        document = store_results(self.bl_scene, self.exp, result, self.polygons)
+        document = store_results(self.bl_scene, self.exp, result)
         emitted, absorbed = result.ledger["emitted"], result.ledger["absorbed"]
         relative = result.ledger_stderr["absorbed"] / absorbed if absorbed else float("nan")
         summary = (f"GreenFlux: {result.photons:,} photons in {_duration(result.timings['total_s'])}"

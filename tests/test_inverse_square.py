@@ -99,3 +99,23 @@ def test_faces_of_one_mesh_can_have_different_materials(gl):
     assert np.all(got[which == 1] == 0.0)
     truth = 500.0 / (4 * np.pi) * triangle_solid_angle_sr(v[f], lamp.position)
     check_faces(got[which == 0], err[which == 0], truth[which == 0], np.arange(0, 64, 7))
+
+
+def test_face_groups_tally_triangles_together(gl):
+    """Face groups (Blender polygons): each group's row is the sum of its triangles' power, with
+    its own batch error; the inverse-square truth per group is the sum of the triangles' I · Ω."""
+    lamp = gf.PointLamp((0.3, -0.2, 2.0), power=500.0)
+    v, f = grid_plane(8.0, 8.0, 8, 8)
+    quads = np.concatenate([np.arange(64), np.arange(64)])  # triangle k and k + 64 make quad k
+    grouped, single = gf.Scene(), gf.Scene()
+    for scene, groups in ((grouped, quads), (single, None)):
+        scene.add_mesh("plane", v, f, gf.Material("black", reflectance=0.0), per_face=True, face_groups=groups)
+        scene.add_lamp(lamp)
+    a = gf.trace(grouped, photons=200_000, seed=15, batches=32)
+    b = gf.trace(single, photons=200_000, seed=15, batches=32)
+    got = a.total("plane", per_face=True)
+    assert got.shape == (64,)
+    # Same photons: each group is exactly the sum of its two triangles (integer tallies).
+    np.testing.assert_allclose(got, b.total("plane", per_face=True).reshape(2, 64).sum(axis=0), rtol=1e-12)
+    truth = (500.0 / (4 * np.pi) * triangle_solid_angle_sr(v[f], lamp.position)).reshape(2, 64).sum(axis=0)
+    check_faces(got, a.total_stderr("plane", per_face=True), truth, np.arange(0, 64, 7))
