@@ -235,7 +235,8 @@ class _Exporter:
         try:
             # per-face results are tallied per Blender polygon on the GPU (exact joint errors)
             mesh = out.scene.add_mesh(name, vertices, faces, core, per_face=measure == "FACE",
-                                      face_materials=face_materials, face_groups=local.polygon_of_triangle)
+                                      face_materials=face_materials, face_groups=local.polygon_of_triangle,
+                                      measured=measure != "NONE")
         except InputError as exc:
             raise ExportError(str(exc)) from None
         data = original.data

@@ -78,7 +78,9 @@ def figure_relative_error(stats: BatchStatistics, target, object_index: dict | N
         # The nearest rank at or above 95 %: at least 95 % of the faces are at or below the figure.
         rel = relative_errors(total[hit], stats.stderr("face_total")[hit])
         return float(np.percentile(rel, 95.0, method="higher"))
-    total, stderr = stats.total("object_total"), stats.stderr("object_total")
+    # measured objects only: a shared row of blockers (measured=False) may follow them
+    rows_measured = len(object_index) if object_index is not None else None
+    total, stderr = stats.total("object_total")[:rows_measured], stats.stderr("object_total")[:rows_measured]
     if target == "objects":
         rows = total >= NEGLIGIBLE_SHARE * total.sum()
         if total.sum() <= 0.0:

@@ -27,7 +27,7 @@ class TraceResult:
 
     def __init__(self, grid: SpectralGrid, settings, objects: list[str], face_slices: dict,
                  stats, *, spectral_strategy: str, segments: int, timings: dict, device: str,
-                 lamp_power_w: np.ndarray, photons_done: int | None = None, partial: bool = False,
+                 lamp_power_w: np.ndarray, photons_done: int | None = None, partial: bool = False, blockers=(),
                  target_met: bool | None = None, rel_error: float = float("nan"), stop_reason: str | None = None,
                  memory: dict | None = None, features: dict | None = None):
         self.grid = grid
@@ -48,6 +48,7 @@ class TraceResult:
         self.device = device
         self.lamp_power_w = lamp_power_w
         self._index = {name: i for i, name in enumerate(objects)}
+        self.blockers = tuple(blockers)  # traced with measured=False: one shared tally row after the others
         self._face_slices = face_slices
         self._stats = stats
         total, err = self._total, self._stderr
@@ -73,6 +74,8 @@ class TraceResult:
 
     def _pick(self, figure: str, name: str, per_face: bool, stderr: bool):
         if name not in self._index:
+            if name in self.blockers:
+                raise KeyError(f"object {name!r} was traced as a blocker (measured=False): it has no figures")
             raise KeyError(f"no object named {name!r} in this result (objects: {', '.join(self._index)})")
         get = self._stderr if stderr else self._total
         if not per_face:
@@ -80,6 +83,11 @@ class TraceResult:
         if name not in self._face_slices:
             raise KeyError(f"object {name!r} was traced without per-face tallies (add it with per_face=True)")
         return get(f"face{figure}")[self._face_slices[name]]
+
+    def absorbed_by_blockers(self) -> float:
+        """Power absorbed by all objects traced with measured=False together, W (0 without any)."""
+        rows = self._total("object_total")
+        return float(rows[len(self._index)]) if len(rows) > len(self._index) else 0.0
 
     def absorbed(self, name: str, per_face: bool = False) -> np.ndarray:
         """Absorbed power, W per bucket: shape (buckets,), or (faces, buckets) with ``per_face``."""

@@ -16,10 +16,13 @@ class Mesh:
     ``per_face`` keeps absorbed power per face (memory: faces × buckets × 8 bytes on the GPU);
     otherwise only the object's total is tallied. ``face_groups`` (an index per triangle) tallies
     triangles together, e.g. the triangles of one Blender polygon: per-face results then have one
-    row per group (0 .. max index), with their exact joint error.
+    row per group (0 .. max index), with their exact joint error. ``measured=False`` makes a blocker:
+    it absorbs and scatters light, but gets no tallies of its own (all blockers share one, so the
+    ledger still closes), and the result has no figures for it.
     """
 
-    def __init__(self, name, vertices, faces, material, per_face=False, face_materials=None, face_groups=None):
+    def __init__(self, name, vertices, faces, material, per_face=False, face_materials=None, face_groups=None,
+                 measured=True):
         if not isinstance(name, str) or not name:
             raise InputError(f"mesh name must be a non-empty string, got {name!r}")
         self.name = name
@@ -65,6 +68,9 @@ class Mesh:
             raise InputError(f"object {name!r}: face_materials must be {len(f)} integers in 0..{len(materials) - 1}")
         self.materials, self.face_materials = materials, fm.astype(np.int64)
         self.per_face = bool(per_face)
+        self.measured = bool(measured)
+        if self.per_face and not self.measured:
+            raise InputError(f"object {name!r}: per_face needs measured=True")
         if face_groups is None:
             self.face_groups = np.arange(len(f), dtype=np.int64)
         else:
@@ -113,10 +119,10 @@ class Scene:
         self._names: set[str] = set()
 
     def add_mesh(self, name, vertices, faces, material, per_face=False, face_materials=None,
-                 face_groups=None) -> Mesh:
+                 face_groups=None, measured=True) -> Mesh:
         if name in self._names:
             raise InputError(f"object {name!r} is already in the scene: names must be unique")
-        mesh = Mesh(name, vertices, faces, material, per_face, face_materials, face_groups)
+        mesh = Mesh(name, vertices, faces, material, per_face, face_materials, face_groups, measured)
         self.meshes.append(mesh)
         self._names.add(name)
         return mesh

@@ -19,6 +19,7 @@ from ..core.spectrum import SpectralGrid
 
 UNITS_PER_PHOTON = 2**32
 NO_FACE_SLOT = 0xFFFFFFFF
+BLOCKERS = "(not measured)"  # the shared tally slot of objects traced with measured=False
 
 
 class PackedGeometry:
@@ -35,7 +36,11 @@ class PackedGeometry:
         material_index: dict[int, int] = {}
         self.face_slices: dict[str, slice] = {}
         face_count = 0
-        for index, mesh in enumerate(scene.meshes):
+        # Tally slots: one per measured object, one shared by all blockers (measured=False).
+        measured = [m.name for m in scene.meshes if m.measured]
+        self.object_names = measured + ([BLOCKERS] if len(measured) < len(scene.meshes) else [])
+        slot_of = {name: i for i, name in enumerate(measured)}
+        for mesh in scene.meshes:
             t = mesh.triangles - self.origin
             degenerate = zero_area_faces(t)
             if len(degenerate):
@@ -43,7 +48,7 @@ class PackedGeometry:
                               f"{int(degenerate[0])}); they cannot be hit and absorb nothing",
                               GeometryWarning, stacklevel=2)
             tris.append(t)
-            obj.append(np.full(len(t), index, dtype=np.uint32))
+            obj.append(np.full(len(t), slot_of.get(mesh.name, len(measured)), dtype=np.uint32))
             for m in mesh.materials:
                 material_index.setdefault(id(m), len(self.materials))
                 if material_index[id(m)] == len(self.materials):

@@ -105,7 +105,8 @@ class TraceJob:
         scene.check_traceable()
         self.t_start = time.perf_counter()
         self.scene, self.settings = scene, settings
-        self._object_index = {m.name: i for i, m in enumerate(scene.meshes)}
+        # Result rows: measured objects in scene order (blockers share one row after them).
+        self._object_index = {m.name: i for i, m in enumerate(m for m in scene.meshes if m.measured)}
         _check_target(scene, settings, self._object_index)
         self.stop_reason = None
         self._figure_error = float("nan")
@@ -137,7 +138,7 @@ class TraceJob:
         self.features = _defines(scene, geometry, spectra, settings)
         self.program = program_for(ctx, "trace.comp", self.features)
         self.compile_s = time.perf_counter() - t_compile
-        nc, nobj = spectra.n_channels, len(scene.meshes)
+        nc, nobj = spectra.n_channels, len(geometry.object_names)
         lamps = _pack_lamps(scene, geometry.bounds, geometry.origin, spectra.lamp_group)
         inputs = {
             0: geometry.nodes, 1: geometry.triangles, 2: geometry.tri_info.astype(np.uint32),
@@ -256,7 +257,7 @@ class TraceJob:
         return None
 
     def _accumulate(self, counts, batch_photons):
-        spectra, nc, nobj = self.spectra, self.spectra.n_channels, len(self.scene.meshes)
+        spectra, nc, nobj = self.spectra, self.spectra.n_channels, len(self.geometry.object_names)
         obj = counts[7].astype(np.float64).reshape(nobj, nc)
         face = counts[8].astype(np.float64)[: self.geometry.face_count * nc].reshape(-1, nc)
         ledger = counts[9]
@@ -295,10 +296,11 @@ class TraceJob:
                    "total_s": time.perf_counter() - self.t_start, "gpu_bytes": self.gpu_bytes,
                    "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}
         target_met = None if self.settings.target_error is None else self.stop_reason == "target"
-        return TraceResult(self.settings.wavelengths, self.settings, [m.name for m in self.scene.meshes],
+        return TraceResult(self.settings.wavelengths, self.settings, list(self._object_index),
                            self.geometry.face_slices, self.stats, spectral_strategy=self.spectra.strategy,
                            segments=self.segments, timings=timings, device=self.device,
                            lamp_power_w=self.spectra.lamp_power_w,
+                           blockers=[m.name for m in self.scene.meshes if not m.measured],
                            photons_done=self.photons_done, partial=not self.done,
                            target_met=target_met, rel_error=self._figure_error, stop_reason=self.stop_reason,
                            memory=self.memory, features=self.features)

@@ -67,3 +67,25 @@ def test_shaders_are_specialised_to_the_scene():
 def test_huge_runs_use_batches_small_enough_for_64_bit_tallies():
     s = TraceSettings.make(photons=10**10)
     assert s.batches >= 10**10 // 2**26 and max(s.batch_sizes()) <= 2**26
+
+
+def test_blockers_share_one_tally_and_keep_the_ledger_closed(gl):
+    """Objects traced with measured=False still absorb and cast shadows, but have no tallies of
+    their own: 49 of 50 cubes as blockers use one object slot, and the ledger still closes."""
+    from greenflux.scenes.paper import complex_scene
+
+    measured = complex_scene(cubes=49, seed=3)
+    blocked = gf.Scene()
+    for i, mesh in enumerate(measured.meshes):
+        blocked.add_mesh(mesh.name, mesh.vertices, mesh.faces, mesh.material, measured=(i == 0))
+    blocked.add_lamp(measured.lamps[0])
+    a = gf.trace(measured, photons=20_000, seed=5)
+    b = gf.trace(blocked, photons=20_000, seed=5)
+    assert b.objects == ["ground"] and b.blockers[0] == "cube0000"
+    assert b.memory["object_tallies"] * 25 == a.memory["object_tallies"]  # 2 slots instead of 50
+    # Same photons: the ground is unchanged and the blockers' shared row is the cubes' sum.
+    assert b.total("ground") == a.total("ground")
+    assert b.absorbed_by_blockers() == pytest.approx(sum(a.total(n) for n in a.objects if n != "ground"), rel=1e-12)
+    assert b.ledger == a.ledger and b.ledger_residual() < 1e-12
+    with pytest.raises(KeyError, match="blocker"):
+        b.total("cube0001")
