@@ -58,7 +58,7 @@ def settings_from_props(props) -> dict:
                              typed(props.bucket_width_nm)),
                 min_power=typed(props.min_power) if props.cutoff == "MIN_POWER" else 0.0,
                 roulette=typed(props.roulette_threshold) if props.cutoff == "ROULETTE" else 0.0,
-                spectral=props.spectral.lower(), batches=int(props.batches))
+                spectral=props.spectral.lower(), batches=int(props.batches), stratified=bool(props.stratified))
     if props.use_target_error:
         kwargs["target_error"] = typed(props.target_error)
     if props.time_limit_s > 0.0:

@@ -61,6 +61,9 @@ class TraceSettings:
         tallies that absorbed anything: at least 95 % of them are at or below it), or a tuple of
         object names (the largest of their relative errors).
     min_batches: batches before the first stopping check (``batches``, at least 16).
+    stratified: emission directions (or places on area lamps and the sun) from a randomly shifted
+        Sobol' (0,2)-sequence per batch instead of independent random numbers: unbiased, and lower
+        variance where direct light matters (see the README's measurement).
     """
 
     photons: int = 10**6
@@ -76,11 +79,12 @@ class TraceSettings:
     time_limit: float | None = None
     target: str | tuple = "objects"
     min_batches: int = 16
+    stratified: bool = True
 
     @classmethod
     def make(cls, photons=None, max_depth=10, seed=1, wavelengths=(300, 800, 5), min_power=0.0,
              roulette=0.0, spectral="auto", batches=16, dispatch_photons=1 << 18, *,
-             target_error=None, time_limit=None, target="objects"):
+             target_error=None, time_limit=None, target="objects", stratified=True):
         """Validated settings. ``photons`` defaults to 10^6, or with ``target_error`` to an upper
         bound of 10^9."""
         target_error = _positive("target_error", target_error, hi=1.0)
@@ -111,8 +115,11 @@ class TraceSettings:
             batches = max(2, photons) if photons >= 2 else 2
             if photons < 2:
                 raise InputError("photons must be at least 2 (standard errors need two batches)")
+        if not isinstance(stratified, bool):
+            raise InputError(f"stratified must be True or False, got {stratified!r}")
         return cls(photons, max_depth, seed, grid, float(min_power), float(roulette), spectral,
-                   batches, dispatch_photons, target_error, time_limit, target, min(min_batches, batches))
+                   batches, dispatch_photons, target_error, time_limit, target, min(min_batches, batches),
+                   stratified)
 
     @property
     def progressive(self) -> bool:

@@ -60,6 +60,7 @@ def _defines(scene, geometry, spectra, settings) -> dict:
         "HAS_FACE_TALLY": geometry.face_count > 0,
         "USE_ROULETTE": settings.roulette > 0.0,
         "USE_MIN_POWER": settings.min_power > 0.0,
+        "STRATIFIED": settings.stratified,
         "HAS_POINT": 0 in kinds, "HAS_SPOT": 1 in kinds, "HAS_SUN": 2 in kinds,
         "HAS_RECT": 3 in kinds, "HAS_DISC": 4 in kinds, "HAS_SOFT_SPOT": soft,
         "STACK_SIZE": max(8, geometry.bvh_depth + 2),
@@ -73,7 +74,7 @@ def _read_u64(buffer, count: int) -> np.ndarray:
 
 def trace(scene: Scene, photons=None, max_depth=10, seed=1, wavelengths=(300, 800, 5), *,
           min_power=0.0, roulette=0.0, spectral="auto", batches=16, dispatch_photons=1 << 18,
-          target_error=None, time_limit=None, target="objects", context=None) -> TraceResult:
+          target_error=None, time_limit=None, target="objects", stratified=True, context=None) -> TraceResult:
     """Trace ``photons`` photons (default 10^6) through ``scene``; with ``target_error`` (e.g.
     0.01) and/or ``time_limit`` (s) trace until the ``target`` figure's relative standard error
     is at most ``target_error``, the time is up, or ``photons`` (then an upper bound, default
@@ -85,7 +86,7 @@ def trace(scene: Scene, photons=None, max_depth=10, seed=1, wavelengths=(300, 80
     """
     settings = TraceSettings.make(photons, max_depth, seed, wavelengths, min_power, roulette, spectral,
                                   batches, dispatch_photons, target_error=target_error,
-                                  time_limit=time_limit, target=target)
+                                  time_limit=time_limit, target=target, stratified=stratified)
     with TraceJob(scene, settings, context) as job:
         while not job.done:
             job.run_batch()
@@ -229,10 +230,14 @@ class TraceJob:
                 buf.bind_to_storage_buffer(binding)
             for buf in self._tallies.values():
                 buf.clear()
+            if self.settings.stratified:  # a new random digital shift of the Sobol' points per batch
+                self.program["u_scramble"] = _scramble_key(self.settings.seed, self.batches_done)
             done = 0
             while done < batch_photons:
                 n = min(self.settings.dispatch_photons, batch_photons - done)
                 start = self.photons_done + done
+                if self.settings.stratified:
+                    self.program["u_batch_offset"] = done
                 self.program["u_photons"] = n
                 self.program["u_first_lo"], self.program["u_first_hi"] = start & 0xFFFFFFFF, start >> 32
                 self.program.run(group_x=(n + WORKGROUP_SIZE - 1) // WORKGROUP_SIZE)
@@ -346,6 +351,15 @@ def _check_target(scene: Scene, settings: TraceSettings, object_index: dict):
         missing = [name for name in target if name not in object_index]
         if missing:
             raise InputError(f"target: no object named {', '.join(map(repr, missing))} in the scene")
+
+
+def _scramble_key(seed: int, batch: int) -> tuple[int, int]:
+    """Two 32-bit keys from (seed, batch) by SplitMix64 (Steele, Lea & Flood 2014)."""
+    z = (seed * 0x9E3779B97F4A7C15 + batch * 0xD1B54A32D192ED03 + 0x632BE59BD9B4E019) % 2**64
+    z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) % 2**64
+    z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) % 2**64
+    z ^= z >> 31
+    return z & 0xFFFFFFFF, z >> 32
 
 
 def _check_closure(terms: np.ndarray, batch_photons: int):

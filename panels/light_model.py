@@ -53,6 +53,7 @@ def draw_photons(layout, props):
     col = layout.column(align=True)
     col.prop(props, "seed")
     col.prop(props, "batches")
+    layout.prop(props, "stratified")
 
 
 def draw_accuracy(layout, props):

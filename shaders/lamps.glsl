@@ -38,14 +38,16 @@ vec3 cosine_direction(vec3 n, float u1, float u2) {
     return normalize(t * (r * cos(phi)) + s * (r * sin(phi)) + n * sqrt(max(0.0, 1.0 - u1)));
 }
 
-void emit_photon(uint l, inout Rng rng, out vec3 origin, out vec3 dir) {
+// ``first``: the two uniform numbers of the emission's first two dimensions (direction, or place
+// on an area or sun lamp): a stratified point (STRATIFIED) or two independent random numbers.
+void emit_photon(uint l, vec2 first, inout Rng rng, out vec3 origin, out vec3 dir) {
     vec4 p0 = lamps[4u * l], p1 = lamps[4u * l + 1u], p2 = lamps[4u * l + 2u], p3 = lamps[4u * l + 3u];
     int kind = int(p0.w);
     origin = p0.xyz;
     dir = p1.xyz;
 #if HAS_POINT
     if (kind == LAMP_POINT) {
-        float z = 1.0 - 2.0 * rng_float(rng), phi = TWO_PI * rng_float(rng);
+        float z = 1.0 - 2.0 * first.x, phi = TWO_PI * first.y;
         float r = sqrt(max(0.0, 1.0 - z * z));
         dir = vec3(r * cos(phi), r * sin(phi), z);
     }
@@ -55,26 +57,26 @@ void emit_photon(uint l, inout Rng rng, out vec3 origin, out vec3 dir) {
         // Uniform in solid angle inside the cone; soft edge by rejection against the smoothstep profile.
         float cos_t;
         for (int tries = 0; tries < 64; ++tries) {
-            cos_t = mix(1.0, p1.w, rng_float(rng));
+            cos_t = mix(1.0, p1.w, tries == 0 ? first.x : rng_float(rng));
 #if HAS_SOFT_SPOT
             if (cos_t >= p2.w || rng_float(rng) < smoothstep(p1.w, p2.w, cos_t)) break;
 #else
             break;
 #endif
         }
-        float sin_t = sqrt(max(0.0, 1.0 - cos_t * cos_t)), phi = TWO_PI * rng_float(rng);
+        float sin_t = sqrt(max(0.0, 1.0 - cos_t * cos_t)), phi = TWO_PI * first.y;
         dir = normalize(p2.xyz * (sin_t * cos(phi)) + p3.xyz * (sin_t * sin(phi)) + p1.xyz * cos_t);
     }
 #endif
 #if HAS_SUN || HAS_RECT
     if (kind == LAMP_SUN || kind == LAMP_RECT) {
-        origin = p0.xyz + p2.xyz * rng_float(rng) + p3.xyz * rng_float(rng);
+        origin = p0.xyz + p2.xyz * first.x + p3.xyz * first.y;
     }
 #endif
 #if HAS_DISC
     if (kind == LAMP_DISC) {
         // Shirley & Chiu (1997) concentric map of the square onto the disc.
-        float a = 2.0 * rng_float(rng) - 1.0, b = 2.0 * rng_float(rng) - 1.0;
+        float a = 2.0 * first.x - 1.0, b = 2.0 * first.y - 1.0;
         float r, phi;
         if (a == 0.0 && b == 0.0) { r = 0.0; phi = 0.0; }
         else if (abs(a) > abs(b)) { r = a; phi = (TWO_PI / 8.0) * (b / a); }

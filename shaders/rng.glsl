@@ -30,3 +30,24 @@ Rng rng_for_photon(uint64_t seed, uint64_t photon) {
     rng_next(r);
     return r;
 }
+
+#ifndef STRATIFIED
+#define STRATIFIED 0
+#endif
+
+// Point k of the two-dimensional Sobol' sequence (a (0,2)-sequence: every 2^m consecutive points
+// from a multiple of 2^m stratify the square into 2^m cells of every shape), with a random digital
+// shift ``key`` (XOR, Owen 1995 / Matousek 1998): each point is uniform, so estimates stay unbiased,
+// and a new key per batch keeps batches independent for the error bars. Dimension 2 uses the
+// generator v1 = 2^31, v(i+1) = v(i) ^ (v(i) >> 1).
+vec2 sobol2(uint k, uvec2 key) {
+    uint x = bitfieldReverse(k);
+    uint y = 0u, v = 0x80000000u;
+    for (uint i = k; i != 0u; i >>= 1u) {
+        if ((i & 1u) != 0u) y ^= v;
+        v ^= v >> 1u;
+    }
+    x ^= key.x;
+    y ^= key.y;
+    return vec2(float(x >> 8u), float(y >> 8u)) * (1.0 / 16777216.0);
+}

@@ -58,6 +58,8 @@ uniform int u_max_depth;       // surface interactions per photon
 uniform float u_ray_offset;    // m, least origin offset off a surface after scattering
 uniform float u_min_power;     // fraction of initial power below which a photon is cut (USE_MIN_POWER)
 uniform float u_roulette;      // fraction of initial power below which roulette plays (USE_ROULETTE)
+uniform uint u_batch_offset;   // index of this dispatch's first photon within its batch (STRATIFIED)
+uniform uvec2 u_scramble;      // the batch's random digital shift (STRATIFIED)
 
 const float UNIT = 4294967296.0;  // fixed-point units per photon power
 
@@ -95,7 +97,12 @@ void main() {
     uint lamp = pick_lamp(rng_float(rng));
     TALLY_ADD(ledger_tally, LEDGER_LAMP_COUNT + int(lamp), 1UL);
     vec3 o, d;
-    emit_photon(lamp, rng, o, d);
+#if STRATIFIED
+    vec2 first = sobol2(u_batch_offset + k, u_scramble);
+#else
+    vec2 first = vec2(rng_float(rng), rng_float(rng));
+#endif
+    emit_photon(lamp, first, rng, o, d);
 
 #if SPECTRAL_FULL
     uint64_t power[N_CHANNELS];

@@ -468,7 +468,7 @@ def test_settings_from_props(blender):
     props.cutoff, props.roulette_threshold, props.spectral = "ROULETTE", 0.05, "SAMPLED"
     kwargs = settings_from_props(props)
     assert kwargs == dict(photons=20_000, max_depth=7, seed=3, wavelengths=(400.0, 700.0, 12.5),
-                          min_power=0.0, roulette=0.05, spectral="sampled", batches=8)
+                          min_power=0.0, roulette=0.05, spectral="sampled", batches=8, stratified=True)
     assert gf.TraceSettings.make(**kwargs).wavelengths.n_buckets == 24
     props.cutoff, props.min_power = "MIN_POWER", 0.002
     assert settings_from_props(props)["min_power"] == 0.002 and settings_from_props(props)["roulette"] == 0.0

@@ -90,6 +90,8 @@ def _traced_scene(bpy, tmp_path):
     scene = bpy.context.scene
     scene.greenflux.photons = PHOTONS
     scene.greenflux.seed = 7
+    # plain Monte Carlo emission: the test below compares with the exact binomial variance
+    scene.greenflux.stratified = False
     plane, vertices, faces = _black_plane(bpy)
     _point_light(bpy, spectrum_file=_blue_lamp_csv(tmp_path))
     assert bpy.ops.greenflux.trace() == {"FINISHED"}

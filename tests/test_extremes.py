@@ -131,16 +131,20 @@ def _lit_box_scene():
 
 def test_many_small_batches_give_the_same_exact_ledger(gl):
     """A real trace in 400 small batches closes its ledger and gives the absorbed power of the same
-    trace in 16 batches: within error, and in fact to float64 rounding (photon g's random numbers
-    depend only on (seed, g), and integer tallies do not depend on how photons are grouped)."""
+    trace in 16 batches: within error, and with plain Monte Carlo emission in fact to float64
+    rounding (photon g's random numbers depend only on (seed, g), and integer tallies do not depend
+    on how photons are grouped; stratified emission draws its points per batch)."""
     scene = _lit_box_scene()
-    many = gf.trace(scene, photons=2_000_000, seed=5, batches=400, max_depth=6)
-    few = gf.trace(scene, photons=2_000_000, seed=5, batches=16, max_depth=6)
-    assert many.ledger_residual() < 1e-12 and few.ledger_residual() < 1e-12
-    z_ok(between(many.ledger["absorbed"], many.ledger_stderr["absorbed"],
-                 few.ledger["absorbed"], few.ledger_stderr["absorbed"]))
-    assert many.ledger["absorbed"] == pytest.approx(few.ledger["absorbed"], rel=1e-12)
-    np.testing.assert_allclose(many.total("ground", per_face=True), few.total("ground", per_face=True), rtol=1e-12)
+    for stratified in (False, True):
+        many = gf.trace(scene, photons=2_000_000, seed=5, batches=400, max_depth=6, stratified=stratified)
+        few = gf.trace(scene, photons=2_000_000, seed=5, batches=16, max_depth=6, stratified=stratified)
+        assert many.ledger_residual() < 1e-12 and few.ledger_residual() < 1e-12
+        z_ok(between(many.ledger["absorbed"], many.ledger_stderr["absorbed"],
+                     few.ledger["absorbed"], few.ledger_stderr["absorbed"]))
+        if not stratified:
+            assert many.ledger["absorbed"] == pytest.approx(few.ledger["absorbed"], rel=1e-12)
+            np.testing.assert_allclose(many.total("ground", per_face=True), few.total("ground", per_face=True),
+                                       rtol=1e-12)
 
 
 @pytest.mark.parametrize("absorptance", [1e-6, 1e-10])

@@ -78,3 +78,23 @@ def test_trace_job_runs_batch_by_batch_and_gives_marked_partial_results(gl):
     # Batch-by-batch equals all at once, bit for bit.
     once = gf.trace(scene, photons=32_000, seed=4, batches=16)
     assert once.ledger == final.ledger
+
+
+def test_stratified_emission_lowers_the_error_of_direct_light_without_bias(gl):
+    """Sobol'-stratified emission (the default) against plain Monte Carlo on a black plane under a
+    point lamp: both agree with the analytic truth within their errors, and the stratified per-face
+    errors are well below the plain ones (measured ≈ 0.5×, i.e. 4× less variance)."""
+    scene = gf.Scene()
+    v, f = grid_plane(8.0, 8.0, 8, 8)
+    scene.add_mesh("plane", v, f, gf.Material("black", reflectance=0.0), per_face=True)
+    lamp = scene.add_lamp(gf.PointLamp((0.3, -0.2, 2.0), power=500.0))
+    truth = 500.0 / (4 * np.pi) * triangle_solid_angle_sr(v[f], lamp.position)
+    errors = {}
+    for stratified in (False, True):
+        res = gf.trace(scene, photons=200_000, seed=31, batches=32, stratified=stratified)
+        got, err = res.total("plane", per_face=True), res.total_stderr("plane", per_face=True)
+        z = (got - truth) / err
+        assert np.abs(z).max() < stats.norm.isf(0.001 / (2 * len(z)))
+        assert stats.chi2.ppf(0.001, len(z)) < float(np.sum(z * z)) < stats.chi2.ppf(0.999, len(z))
+        errors[stratified] = err
+    assert np.median(errors[True] / errors[False]) < 0.7

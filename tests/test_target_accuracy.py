@@ -124,7 +124,8 @@ def test_objects_that_absorb_next_to_nothing_do_not_hold_up_the_run(gl):
 
 def test_a_job_estimates_the_time_to_its_target_and_is_done_when_it_stops(gl):
     scene, _ = black_plane()
-    settings = gf.TraceSettings.make(photons=2**22, seed=8, target_error=0.001)
+    # plain Monte Carlo emission: stratified points would meet this target at the first check
+    settings = gf.TraceSettings.make(photons=2**22, seed=8, target_error=0.001, stratified=False)
     with gf.TraceJob(scene, settings) as job:
         assert np.isnan(job.estimated_seconds_to_target()) and job.progress == 0.0
         for _ in range(16):
@@ -162,7 +163,8 @@ def test_target_runs_are_calibrated_against_the_analytic_truth(gl):
     target, seeds = 0.002, 40
     inside, batches = 0, []
     for seed in range(seeds):
-        res = gf.trace(scene, photons=2**22, seed=500 + seed, target_error=target)
+        # plain Monte Carlo emission, so that the stop rule (not the 16-batch minimum) ends the runs
+        res = gf.trace(scene, photons=2**22, seed=500 + seed, target_error=target, stratified=False)
         assert res.target_met and res.rel_error <= target
         true_rel = abs(res.total("plane") - truth.sum()) / truth.sum()
         inside += int(true_rel <= 2.0 * res.rel_error)
