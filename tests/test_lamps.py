@@ -104,3 +104,17 @@ def test_elliptical_area_lamp_emits_its_power_with_the_right_shape(gl):
     _, _, _, u, vv, _ = lamp.emitter(None)
     assert np.linalg.norm(u) == pytest.approx(0.6) and np.linalg.norm(vv) == pytest.approx(0.2)
     assert abs(u[0]) == pytest.approx(0.6)  # rx along the width edge (x here)
+
+
+def test_absorbed_photon_flux_counts_the_lamp_photons(gl):
+    """A 1000 µmol/s lamp (narrow band at 655-665 nm) inside a closed black sphere: the photons
+    absorbed (res.absorbed_umol_s, bucket-centre photon energies) add up to the lamp's photon flux."""
+    from greenflux.scenes.primitives import icosphere
+    spd = gf.Spectrum([655.0, 665.0], [1.0, 1.0], name="red LED band")
+    scene = gf.Scene()
+    v, f = icosphere(1.0, 2, inward=True)
+    scene.add_mesh("sphere", v, f, gf.Material("black", reflectance=0.0))
+    scene.add_lamp(gf.PointLamp((0, 0, 0), photon_flux_umol_s=1000.0, spectrum=spd))
+    res = gf.trace(scene, photons=5_000, seed=2, wavelengths=(600, 700, 1))
+    # Within each 1 nm bucket the photon energy varies by ±0.08 %, symmetric about the centre.
+    assert res.absorbed_umol_s("sphere").sum() == pytest.approx(1000.0, rel=1e-6)
