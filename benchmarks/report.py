@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import platform
 import resource
 
@@ -11,7 +12,7 @@ def peak_rss_mb() -> float:
 
 
 def machine_line(result) -> str:
-    cpus = len(__import__("os").sched_getaffinity(0))
+    cpus = len(os.sched_getaffinity(0))
     return f"device: {result.device} | host: {platform.processor() or platform.machine()}, {cpus} CPU cores"
 
 

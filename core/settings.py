@@ -111,10 +111,9 @@ class TraceSettings:
             size = progressive_batch_photons(photons)
             batches = max(-(-photons // size), min_batches)
         batches = max(batches, -(-photons // MAX_BATCH_PHOTONS))
-        if photons < batches:
-            batches = max(2, photons) if photons >= 2 else 2
-            if photons < 2:
-                raise InputError("photons must be at least 2 (standard errors need two batches)")
+        if photons < 2:
+            raise InputError("photons must be at least 2 (standard errors need two batches)")
+        batches = min(batches, photons)
         if not isinstance(stratified, bool):
             raise InputError(f"stratified must be True or False, got {stratified!r}")
         return cls(photons, max_depth, seed, grid, float(min_power), float(roulette), spectral,

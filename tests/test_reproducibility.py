@@ -1,6 +1,7 @@
 """Determinism, independence of seeds, and honest error bars."""
 
 import numpy as np
+import pytest
 from scipy import stats
 
 import greenflux as gf
@@ -61,11 +62,8 @@ def test_trace_job_runs_batch_by_batch_and_gives_marked_partial_results(gl):
         assert job.progress == 0.25 and not job.done
         assert 0 < job.relative_error() < 1
         partial = job.result(partial=True)
-        try:
+        with pytest.raises(RuntimeError, match="not finished"):
             job.result()
-            raise AssertionError("result() before the end must refuse")
-        except RuntimeError:
-            pass
         while not job.done:
             job.run_batch()
         final = job.result()
