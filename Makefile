@@ -8,11 +8,14 @@ STAMP  := $(VENV)/.installed
 
 venv: $(STAMP)
 
+# The editable install maps `greenflux` to this folder with an import hook; setuptools says so in
+# an information-only warning block ("Editable installation.") that reads like a failure: that one
+# message is filtered, every other warning from the build still shows.
 $(STAMP): requirements.txt pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -r requirements.txt
-	$(PY) -m pip install --quiet --no-deps -e .
+	PYTHONWARNINGS="ignore:Editable installation" $(PY) -m pip install --quiet --no-deps -e .
 	touch $(STAMP)
 
 # A greenhouse compartment built with bpy and traced: out/demo/ (the paper's scene: demo --paper).

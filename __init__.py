@@ -11,38 +11,39 @@ This folder is both the Python package ``greenflux`` (bpy-free engine: ``core/``
     res = gf.trace(scene, photons=10**6, seed=1, wavelengths=(300, 800, 5))
 """
 
-from .core.clear_sky import bird_clear_sky
-from .core.cover import Cover, screen
-from .core.cover_presets import cover_preset, cover_presets
-from .core.daylight import daylight_spectrum
-from .core.daylight_lamps import sun_and_sky
-from .core.errors import GLContextError, GreenFluxError, InputError
-from .core.ies import write_ies
-from .core.lamp_presets import LampPreset, lamp_preset, lamp_presets
-from .core.lamps import AreaLamp, PointLamp, SpotLamp, SunLamp
-from .core.leaf_presets import leaf_preset, leaf_presets
-from .core.material import Material
-from .core.photometric_lamp import PhotometricLamp
-from .core.photometry import Photometry
-from .core.photometry_files import read_photometry
-from .core.plant_figures import dli_mol_m2_d, eppfd, par_w_m2, ppfd, pss, red_far_red, uniformity, ypf
-from .core.prospect import prospect_d
-from .core.result import TraceResult
-from .core.scene import Mesh, Scene
-from .core.sensor import Sensor, par_meter, sensor_grid
-from .core.settings import TraceSettings
-from .core.sky_lamp import SkyLamp
-from .core.trace_presets import trace_preset
-from .core.solar_position import solar_position
-from .core.spectrum import SpectralGrid, Spectrum
-from .gpu.tracer import TraceJob, trace
+from .lazy import lazy_attributes
 
-__all__ = ["AreaLamp", "Cover", "LampPreset", "lamp_preset", "lamp_presets", "GLContextError", "GreenFluxError", "InputError", "Material", "Mesh",
-           "PhotometricLamp", "Photometry", "PointLamp", "Scene", "Sensor", "SkyLamp", "SpectralGrid", "Spectrum",
-           "SpotLamp", "SunLamp", "TraceJob", "TraceResult", "TraceSettings", "bird_clear_sky", "cover_preset",
-           "cover_presets", "daylight_spectrum", "dli_mol_m2_d", "eppfd", "leaf_preset", "leaf_presets",
-           "par_meter", "par_w_m2", "ppfd", "prospect_d", "pss", "read_photometry", "red_far_red", "screen",
-           "sensor_grid", "solar_position", "sun_and_sky", "trace", "trace_preset", "uniformity", "write_ies", "ypf"]
+# The public API, module by module. Imported on first use, not here: Blender imports this package
+# to call register(), which must not wait for colour-science, SciPy, matplotlib or moderngl.
+_EXPORTS = {
+    ".core.clear_sky": ("bird_clear_sky",),
+    ".core.cover": ("Cover", "screen"),
+    ".core.cover_presets": ("cover_preset", "cover_presets"),
+    ".core.daylight": ("daylight_spectrum",),
+    ".core.daylight_lamps": ("sun_and_sky",),
+    ".core.errors": ("GLContextError", "GreenFluxError", "InputError"),
+    ".core.ies": ("write_ies",),
+    ".core.lamp_presets": ("LampPreset", "lamp_preset", "lamp_presets"),
+    ".core.lamps": ("AreaLamp", "PointLamp", "SpotLamp", "SunLamp"),
+    ".core.leaf_presets": ("leaf_preset", "leaf_presets"),
+    ".core.material": ("Material",),
+    ".core.photometric_lamp": ("PhotometricLamp",),
+    ".core.photometry": ("Photometry",),
+    ".core.photometry_files": ("read_photometry",),
+    ".core.plant_figures": ("dli_mol_m2_d", "eppfd", "par_w_m2", "ppfd", "pss", "red_far_red", "uniformity", "ypf"),
+    ".core.prospect": ("prospect_d",),
+    ".core.result": ("TraceResult",),
+    ".core.scene": ("Mesh", "Scene"),
+    ".core.sensor": ("Sensor", "par_meter", "sensor_grid"),
+    ".core.settings": ("TraceSettings",),
+    ".core.sky_lamp": ("SkyLamp",),
+    ".core.trace_presets": ("trace_preset",),
+    ".core.solar_position": ("solar_position",),
+    ".core.spectrum": ("SpectralGrid", "Spectrum"),
+    ".gpu.tracer": ("TraceJob", "trace"),
+}
+__all__ = sorted(name for names in _EXPORTS.values() for name in names)
+__getattr__, __dir__ = lazy_attributes(__name__, globals(), _EXPORTS)
 
 
 def _blender_modules():
@@ -51,9 +52,27 @@ def _blender_modules():
 
 
 def register():
-    """Blender entry point: properties, operators and panels (bpy is imported there only)."""
-    for module in _blender_modules():
-        module.register()
+    """Blender entry point: properties, operators and panels (bpy is imported there only).
+
+    An unsupported Blender, Python or platform, or a missing bundled module, raises
+    UnsupportedBlenderError with compatibility.py's one message before anything is registered,
+    so Blender shows that message and the user's scene is left as it was."""
+    import bpy
+
+    from . import compatibility
+    from .core.errors import UnsupportedBlenderError
+    reason = compatibility.unsupported_reason(tuple(bpy.app.version))
+    if reason is not None:
+        raise UnsupportedBlenderError(reason)
+    done = []
+    try:
+        for module in _blender_modules():
+            module.register()
+            done.append(module)
+    except Exception:  # e.g. a property this Blender does not know: leave nothing half-registered
+        for module in reversed(done):
+            module.unregister()
+        raise
 
 
 def unregister():

@@ -22,6 +22,10 @@ from .core.prospect import PARAMETER_RANGES, ProspectParameters
 from .properties_daylight import GreenFluxDaylightSettings
 from .registry import register_classes, unregister_classes
 
+# File paths may be "//"-relative to the .blend. Blender 4.5 added this option (and warns on such
+# paths without it); Blender 4.2-4.4 do not know it and refuse the property.
+FILE_PATH_OPTIONS = {"PATH_SUPPORTS_BLEND_RELATIVE"} if bpy.app.version >= (4, 5, 0) else set()
+
 DISPLAY_ATTRIBUTES = (
     ("greenflux_absorbed", "Absorbed power", "Absorbed power per face, W"),
     ("greenflux_absorbed_density", "Absorbed irradiance", "Absorbed power per area, W/m²"),
@@ -163,9 +167,9 @@ class GreenFluxMaterialSettings(bpy.types.PropertyGroup):
     reflectance: FloatProperty(name="Reflectance", default=0.5, min=0.0, max=1.0, subtype="FACTOR")
     transmittance: FloatProperty(name="Transmittance", default=0.0, min=0.0, max=1.0, subtype="FACTOR")
     reflectance_preset: EnumProperty(name="Reflectance Preset", items=_reflectance_presets)
-    reflectance_file: StringProperty(name="Reflectance CSV", subtype="FILE_PATH", options={"PATH_SUPPORTS_BLEND_RELATIVE"})
+    reflectance_file: StringProperty(name="Reflectance CSV", subtype="FILE_PATH", options=FILE_PATH_OPTIONS)
     transmittance_file: StringProperty(name="Transmittance CSV", subtype="FILE_PATH",
-                                       options={"PATH_SUPPORTS_BLEND_RELATIVE"}, description="Empty: use the grey transmittance")
+                                       options=FILE_PATH_OPTIONS, description="Empty: use the grey transmittance")
     back: EnumProperty(name="Back Side", default="SAME", items=(
         ("SAME", "Same as front", "Both sides have the front optics"),
         ("GREY", "Grey", "The back side has its own constant reflectance and transmittance")))
@@ -189,7 +193,7 @@ class GreenFluxLightSettings(bpy.types.PropertyGroup):
     lamp_preset: EnumProperty(name="Lamp Preset", items=_luminaire_presets, update=_distribution_source_changed,
                               description="Luminaire whose distribution, spectrum or rated output the light takes")
     photometry_file: StringProperty(name="Photometry File", subtype="FILE_PATH",
-                                    options={"PATH_SUPPORTS_BLEND_RELATIVE"}, update=_distribution_source_changed,
+                                    options=FILE_PATH_OPTIONS, update=_distribution_source_changed,
                                     description="IES LM-63 (.ies) or EULUMDAT (.ldt) file")
     distribution_size: FloatProperty(name="Display Size", default=1.0, min=0.0, soft_max=10.0, unit="LENGTH",
                                      description="Length of the viewport's lines in the brightest direction")
@@ -200,7 +204,7 @@ class GreenFluxLightSettings(bpy.types.PropertyGroup):
         ("FILE", "CSV File", "A 'wavelength_nm, value' CSV file"),
         ("LAMP", "Lamp Preset", "The spectrum of the lamp preset")))
     spectrum_preset: EnumProperty(name="Spectrum Preset", items=_lamp_presets)
-    spectrum_file: StringProperty(name="Spectrum CSV", subtype="FILE_PATH", options={"PATH_SUPPORTS_BLEND_RELATIVE"})
+    spectrum_file: StringProperty(name="Spectrum CSV", subtype="FILE_PATH", options=FILE_PATH_OPTIONS)
     power_mode: EnumProperty(name="Output", default="BLENDER", items=(
         ("BLENDER", "Blender power", "Blender's light Power (sun: Strength) read as radiant W (sun: W/m²)"),
         ("RADIANT", "Radiant power", "Radiant power in W (sun: irradiance in W/m²), overriding Blender's"),

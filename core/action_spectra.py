@@ -22,7 +22,6 @@ import functools
 from pathlib import Path
 
 import numpy as np
-from scipy.interpolate import PchipInterpolator
 
 from .errors import InputError
 from .spectrum_io import data_lines
@@ -59,7 +58,11 @@ class ActionSpectrum:
         self.knots_nm = w
         self.knots_nm.flags.writeable = False
         self._values = v
-        self._interp = PchipInterpolator(w, v, extrapolate=False) if interpolation == "pchip" else None
+        self._interp = None
+        if interpolation == "pchip":
+            # SciPy on first use: enabling the Blender extension must not wait for it
+            from scipy.interpolate import PchipInterpolator
+            self._interp = PchipInterpolator(w, v, extrapolate=False)
 
     @property
     def range_nm(self):

@@ -14,4 +14,10 @@ class InputError(GreenFluxError, ValueError):
 
 
 class GLContextError(GreenFluxError, RuntimeError):
-    """No usable headless OpenGL 4.3+ context (EGL or OSMesa) could be created."""
+    """No usable headless OpenGL 4.3+ context (EGL, OSMesa or WGL) could be created."""
+
+
+class UnsupportedBlenderError(GreenFluxError, RuntimeError):
+    """This Blender, its Python or its platform cannot run the extension, or the extension's
+    bundled modules are missing (compatibility.py); raised by register() before it registers
+    anything."""

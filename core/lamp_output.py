@@ -20,11 +20,10 @@ from __future__ import annotations
 
 import math
 
-import colour
 import numpy as np
 
 from .errors import InputError
-from .spectrum import Spectrum
+from .spectrum import Spectrum, colour_science
 from .units import spectrum_watts_per_umol_s
 
 PAR_BAND_NM = (400.0, 700.0)
@@ -48,6 +47,7 @@ def luminous_efficacy_lm_w(spd: Spectrum) -> float:
     V and S are both taken piecewise linear; on the union of their nodes the product is quadratic
     per segment and integrated exactly, so narrow LED lines are not smeared. (colour 0.4.6's own ``luminous_efficacy`` calls
     ``np.trapezoid``, which numpy 1.26 — pinned for Blender — lacks.)"""
+    colour = colour_science()
     v_sd = colour.colorimetry.SDS_LEFS_PHOTOPIC["CIE 1924 Photopic Standard Observer"]
     v = Spectrum(v_sd.wavelengths, v_sd.values, name="V(λ)")
     w = spd.wavelengths_nm

@@ -31,7 +31,6 @@ from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
-from scipy.special import exp1
 
 from .errors import InputError
 from .material import Material
@@ -120,6 +119,7 @@ def layer_transmissivity(k):
     """Transmissivity (1) of the inside of an elementary layer for isotropic light,
     (1 - k) exp(-k) + k^2 E1(k), with k its absorption coefficient times thickness (1);
     Allen et al. (1969). 1 where k = 0."""
+    from scipy.special import exp1  # on first use: enabling the Blender extension must not wait for SciPy
     k = np.asarray(k, dtype=np.float64)
     positive = k > 0.0
     safe = np.where(positive, k, 1.0)

@@ -5,22 +5,27 @@ defined range. A :class:`SpectralGrid` is a set of equal-width wavelength bucket
 spectrum is resampled onto it by exact integration over each bucket rather than by point
 sampling, so no energy is gained or lost (compare the advice on spectral bandwidth and
 tabulation interval in CIE 167:2005).
-The spectral data and interpolation are colour-science's (``colour.SpectralDistribution``).
+The spectral data and interpolation are colour-science's (``colour.SpectralDistribution``),
+imported when a spectrum is first evaluated: it takes about a second (with SciPy and matplotlib),
+and enabling the Blender extension or building a scene evaluates none.
 """
 
 import numbers
 import warnings
 
 import numpy as np
-from scipy.integrate import trapezoid
-
-with warnings.catch_warnings():
-    # colour-science warns at import that matplotlib is missing; GreenFlux never plots with it.
-    warnings.filterwarnings("ignore", message=".*Matplotlib.*")
-    import colour
-    from colour.algebra import Extrapolator, LinearInterpolator
 
 from .errors import InputError
+
+
+def colour_science():
+    """The ``colour`` module (colour-science), imported on first use."""
+    with warnings.catch_warnings():
+        # colour-science warns at import that matplotlib is missing; GreenFlux never plots with it.
+        warnings.filterwarnings("ignore", message=".*Matplotlib.*")
+        import colour
+        import colour.algebra
+    return colour
 
 
 def _is_number(x):
@@ -75,7 +80,7 @@ class Spectrum:
         self._wavelengths_nm = _read_only(w)
         self._values = _read_only(v)
         self._name = name
-        self._sd = self.to_sd()  # private evaluator; to_sd() hands out fresh copies
+        self._sd = None  # private evaluator, made on first call; to_sd() hands out fresh copies
 
     wavelengths_nm = property(lambda self: self._wavelengths_nm, doc="Sample wavelengths, nm.")
     values = property(lambda self: self._values, doc="Sample values (caller's unit).")
@@ -89,19 +94,23 @@ class Spectrum:
     def __call__(self, wavelengths_nm):
         """Linear interpolation at ``wavelengths_nm`` (nm); zero outside [first, last]."""
         x = np.asarray(wavelengths_nm, dtype=np.float64)
+        if self._sd is None:
+            self._sd = self.to_sd()
         y = np.asarray(self._sd[x.ravel()], dtype=np.float64)
         return y.reshape(x.shape)
 
     def integral(self):
         """Integral of the values over the defined range (value unit x nm); trapezoid rule,
         exact for the piecewise-linear interpolant."""
-        return float(trapezoid(self._values, self._wavelengths_nm))
+        w, v = self._wavelengths_nm, self._values
+        return float((np.diff(w) * (v[1:] + v[:-1]) / 2.0).sum())  # scipy's trapezoid, term for term
 
     def to_sd(self):
         """A new ``colour.SpectralDistribution`` of the samples, linear, zero extrapolation."""
+        colour = colour_science()
         return colour.SpectralDistribution(
             np.array(self._values), np.array(self._wavelengths_nm), name=self._name,
-            interpolator=LinearInterpolator, extrapolator=Extrapolator,
+            interpolator=colour.algebra.LinearInterpolator, extrapolator=colour.algebra.Extrapolator,
             extrapolator_kwargs={"method": "Constant", "left": 0.0, "right": 0.0})
 
     @classmethod
@@ -109,7 +118,7 @@ class Spectrum:
         """Spectrum from the samples of a ``colour.SpectralDistribution`` (for instance
         ``colour.SDS_ILLUMINANTS['D65']``). The samples are taken as piecewise linear; the
         distribution's own interpolator (Sprague, ...) is not carried over."""
-        if not isinstance(sd, colour.SpectralDistribution):
+        if not isinstance(sd, colour_science().SpectralDistribution):
             raise InputError(f"expected a colour.SpectralDistribution, got {type(sd).__name__}")
         return cls(sd.wavelengths, sd.values, name=sd.name if name is None else name)
 

@@ -8,24 +8,15 @@ horticultural lamps) are separate presets with their own files.
 
 from __future__ import annotations
 
-import warnings
-
 from .errors import InputError
-from .spectrum import Spectrum
+from .spectrum import Spectrum, colour_science
 
 EQUAL_ENERGY = "Equal energy"
 
 
-def _colour():
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        import colour
-    return colour
-
-
 def lamp_spectrum_names() -> list[str]:
     """Names accepted by :func:`lamp_spectrum`: "CIE <illuminant>" and colour-science light sources."""
-    c = _colour()
+    c = colour_science()
     return [EQUAL_ENERGY] + [f"CIE {k}" for k in c.SDS_ILLUMINANTS] + list(c.SDS_LIGHT_SOURCES)
 
 
@@ -33,7 +24,7 @@ def lamp_spectrum(name: str) -> Spectrum | None:
     """The named lamp spectrum (relative SPD); ``None`` for equal energy over the traced range."""
     if name == EQUAL_ENERGY:
         return None
-    c = _colour()
+    c = colour_science()
     if name.startswith("CIE ") and name[4:] in c.SDS_ILLUMINANTS:
         sd = c.SDS_ILLUMINANTS[name[4:]]
     elif name in c.SDS_LIGHT_SOURCES:
@@ -44,12 +35,12 @@ def lamp_spectrum(name: str) -> Spectrum | None:
 
 
 def reflectance_names() -> list[str]:
-    return list(_colour().SDS_COLOURCHECKERS["ColorChecker N Ohta"])
+    return list(colour_science().SDS_COLOURCHECKERS["ColorChecker N Ohta"])
 
 
 def reflectance(name: str) -> Spectrum:
     """A ColorChecker patch reflectance (N. Ohta, via colour-science), 380-780 nm."""
-    patches = _colour().SDS_COLOURCHECKERS["ColorChecker N Ohta"]
+    patches = colour_science().SDS_COLOURCHECKERS["ColorChecker N Ohta"]
     if name not in patches:
         raise InputError(f"unknown reflectance preset {name!r}; choose one of {', '.join(patches)}")
     return Spectrum.from_sd(patches[name], name=f"ColorChecker {name}")

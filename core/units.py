@@ -2,21 +2,21 @@
 
 The defining constants are those of the 2019 revision of the SI (BIPM, The International System
 of Units, 9th edition, 2019, table 1): h = 6.62607015e-34 J s, c = 299792458 m/s,
-N_A = 6.02214076e23 /mol, all exact. They are taken from ``scipy.constants`` (CODATA 2018),
-not ``colour.constants``: colour-science 0.4.7 has CONSTANT_PLANCK = 6.62607e-34 (truncated)
-and CONSTANT_AVOGADRO = 6.02214179e23 (CODATA 2006), which would put photon counts off by
-about 3e-7 relative. Wavelengths are in nm; no air/vacuum distinction is made.
+N_A = 6.02214076e23 /mol, all exact. They are written out here as ``scipy.constants`` (CODATA
+2018) has them (the tests compare), not imported from SciPy, which enabling the Blender extension
+must not wait for; nor taken from ``colour.constants``: colour-science 0.4.7 has CONSTANT_PLANCK =
+6.62607e-34 (truncated) and CONSTANT_AVOGADRO = 6.02214179e23 (CODATA 2006), which would put
+photon counts off by about 3e-7 relative. Wavelengths are in nm; no air/vacuum distinction is made.
 """
 
 import numpy as np
-from scipy import constants as _si
 
 from .errors import InputError
 from .spectrum import Spectrum
 
-PLANCK_J_S = float(_si.h)               # 6.62607015e-34 J s, exact
-LIGHT_SPEED_M_S = float(_si.c)          # 299792458 m/s, exact
-AVOGADRO_PER_MOL = float(_si.N_A)       # 6.02214076e23 /mol, exact
+PLANCK_J_S = 6.62607015e-34             # J s, exact
+LIGHT_SPEED_M_S = 299792458.0           # m/s, exact
+AVOGADRO_PER_MOL = 6.02214076e23        # /mol, exact
 
 _NM = 1e-9        # m per nm
 _UMOL = 1e-6      # mol per umol

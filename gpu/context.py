@@ -1,9 +1,12 @@
 """The one place GreenFlux creates an OpenGL context: standalone and headless, never Blender's.
 
-Order tried: EGL (surfaceless, via glcontext), then OSMesa (Mesa's off-screen library, loaded
-with ctypes). ``GREENFLUX_GL_BACKEND=egl|osmesa`` picks one. Compute shaders need OpenGL 4.3
-and 64-bit integers in shaders (GL_ARB_gpu_shader_int64). When nothing works, GLContextError says
-what was tried and why each failed.
+Backends by platform: on Linux EGL (surfaceless, via glcontext), then OSMesa (Mesa's off-screen
+library, loaded with ctypes); on Windows WGL (glcontext's standalone context there); on macOS none,
+as its OpenGL stops at 4.1, without compute shaders. ``GREENFLUX_GL_BACKEND=egl|osmesa|wgl`` forces
+one on any platform. Compute shaders need OpenGL 4.3 and 64-bit integers in shaders
+(GL_ARB_gpu_shader_int64). When nothing works, GLContextError says what was tried and why each
+failed. moderngl is imported when a context is first made, not with this module: the Blender
+extension imports the tracer's modules when it is enabled, long before any trace.
 """
 
 from __future__ import annotations
@@ -11,11 +14,14 @@ from __future__ import annotations
 import ctypes
 import ctypes.util
 import os
+import sys
 from collections import deque
-
-import moderngl
+from typing import TYPE_CHECKING
 
 from ..core.errors import GLContextError
+
+if TYPE_CHECKING:
+    import moderngl
 
 REQUIRED_GL = 430
 REQUIRED_EXTENSIONS = ("GL_ARB_gpu_shader_int64",)
@@ -24,9 +30,20 @@ _cache: dict[tuple, moderngl.Context] = {}
 
 
 def _egl(libegl=None):
+    import moderngl
     settings = {"backend": "egl"}
     if libegl is not None:
         settings["libegl"] = libegl
+    return moderngl.create_context(require=REQUIRED_GL, standalone=True, **settings)
+
+
+def _wgl(libgl=None):
+    # glcontext 3.1.0 knows no backend named "wgl" (get_backend_by_name accepts only "egl"): WGL is
+    # its default standalone backend on Windows, chosen by giving moderngl no backend at all.
+    if sys.platform != "win32":
+        raise RuntimeError("WGL exists on Windows only")
+    import moderngl
+    settings = {} if libgl is None else {"libgl": libgl}
     return moderngl.create_context(require=REQUIRED_GL, standalone=True, **settings)
 
 
@@ -70,6 +87,7 @@ def _osmesa(library=None):
     library = library or ctypes.util.find_library("OSMesa")
     if not library:
         raise RuntimeError("libOSMesa not found (Debian/Ubuntu package libosmesa6)")
+    import moderngl
     loader = _OSMesaLoader(library)
     # moderngl.init_context() minus its default-framebuffer probing, which OSMesa compute does not need.
     ctx = moderngl.Context.__new__(moderngl.Context)
@@ -80,7 +98,26 @@ def _osmesa(library=None):
     return ctx
 
 
-BACKENDS = {"egl": _egl, "osmesa": _osmesa}
+BACKENDS = {"egl": _egl, "osmesa": _osmesa, "wgl": _wgl}
+# What to install when every backend tried failed, by the first one tried.
+_REMEDIES = {
+    "egl": "Install Mesa's EGL (libegl1 + libgl1-mesa-dri) or OSMesa (libosmesa6), or a GPU driver with EGL.",
+    "osmesa": "Install Mesa's OSMesa (libosmesa6).",
+    "wgl": "Install the GPU maker's current driver (the one Windows installs may lack OpenGL 4.3).",
+}
+
+
+def platform_backends(platform: str | None = None) -> tuple[str, ...]:
+    """The backends tried, in order, on ``platform`` (``sys.platform`` by default)."""
+    platform = platform or sys.platform
+    if platform == "win32":
+        return ("wgl",)
+    if platform == "darwin":
+        raise GLContextError(
+            "no OpenGL context on macOS: its OpenGL stops at 4.1, without the compute shaders "
+            "(OpenGL 4.3) GreenFlux traces with. GREENFLUX_GL_BACKEND=osmesa forces Mesa's OSMesa, "
+            "if one is installed.")
+    return ("egl", "osmesa")
 
 
 def _check(ctx, backend):
@@ -93,10 +130,11 @@ def _check(ctx, backend):
 
 
 def create_context(backend: str | None = None, **options) -> moderngl.Context:
-    """A new standalone context; ``backend`` None tries EGL then OSMesa. ``options`` go to the backend
-    (``libegl=`` path for EGL, ``library=`` path for OSMesa)."""
+    """A new standalone context; ``backend`` None tries the platform's (:func:`platform_backends`).
+    ``options`` go to the backend (``libegl=`` path for EGL, ``library=`` path for OSMesa,
+    ``libgl=`` for WGL)."""
     backend = backend or os.environ.get("GREENFLUX_GL_BACKEND") or None
-    names = [backend] if backend else ["egl", "osmesa"]
+    names = [backend] if backend else platform_backends()
     failures = []
     for name in names:
         if name not in BACKENDS:
@@ -109,7 +147,7 @@ def create_context(backend: str | None = None, **options) -> moderngl.Context:
     raise GLContextError(
         "no usable headless OpenGL 4.3 context with 64-bit shader integers. Tried "
         + "; ".join(failures)
-        + ". Install Mesa's EGL (libegl1 + libgl1-mesa-dri) or OSMesa (libosmesa6), or a GPU driver with EGL.")
+        + ". " + _REMEDIES[names[0]])
 
 
 def get_context(backend: str | None = None) -> moderngl.Context:

@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
-import moderngl
+from typing import TYPE_CHECKING
 
 from .shader_source import assemble
+
+if TYPE_CHECKING:  # imported with the first context (gpu.context), not with this module
+    import moderngl
 
 
 class ShaderCompileError(RuntimeError):
@@ -16,6 +19,7 @@ def program_for(ctx: moderngl.Context, entry: str, defines: dict) -> moderngl.Co
     _programs = ctx.__dict__.setdefault("_greenflux_programs", {})
     key = (entry, tuple(sorted((k, int(v) if isinstance(v, bool) else v) for k, v in defines.items())))
     if key not in _programs:
+        import moderngl
         source = assemble(entry, defines)
         try:
             _programs[key] = ctx.compute_shader(source.text)

@@ -13,7 +13,11 @@ classes = (material.classes + light.classes + light_distribution.classes + light
 
 def register():
     charts.register()
-    register_classes(classes)
+    try:
+        register_classes(classes)
+    except Exception:  # nothing half-registered (the root register undoes the other modules)
+        charts.unregister()
+        raise
     viewport_distribution.register()
 
 

@@ -1,5 +1,5 @@
 """The GPU side's pieces: shader assembly with #line mapping, program cache, 64-bit tallies,
-and the OSMesa fallback giving the same photons as EGL."""
+the OSMesa fallback giving the same photons as EGL, and the backends each platform tries."""
 
 import ctypes.util
 
@@ -76,3 +76,64 @@ def test_osmesa_fallback_traces_the_same_photons(gl):
     b = gf.trace(scene, photons=5_000, seed=3, context=create_context("osmesa"))
     assert "llvmpipe" in b.device
     assert np.array_equal(a.absorbed("ground", per_face=True), b.absorbed("ground", per_face=True))
+
+
+# --- which backend each platform tries ---------------------------------------------------------
+
+class FakeBackends(dict):
+    """Stands in for context.BACKENDS: records which backends were called and how; each fails,
+    so create_context tries the platform's whole list and reports it."""
+
+    def __init__(self, names):
+        self.calls = []
+        super().__init__({name: self._backend(name) for name in names})
+
+    def _backend(self, name):
+        def create(**options):
+            self.calls.append((name, options))
+            raise RuntimeError(f"no {name} here")
+        return create
+
+
+@pytest.mark.parametrize("platform, tried", [("linux", ["egl", "osmesa"]), ("win32", ["wgl"])])
+def test_each_platform_tries_its_own_backends(monkeypatch, platform, tried):
+    from greenflux.gpu import context
+    fakes = FakeBackends(context.BACKENDS)
+    monkeypatch.setattr(context, "BACKENDS", fakes)
+    monkeypatch.setattr(context.sys, "platform", platform)
+    monkeypatch.delenv("GREENFLUX_GL_BACKEND", raising=False)
+    with pytest.raises(gf.GLContextError) as raised:
+        create_context()
+    assert [name for name, _ in fakes.calls] == tried
+    assert "Tried " + "; ".join(f"{name}: no {name} here" for name in tried) in str(raised.value)
+
+
+def test_windows_asks_moderngl_for_its_default_standalone_context(monkeypatch):
+    """WGL is glcontext's default standalone backend on Windows (glcontext 3.1.0 accepts no
+    backend named "wgl"), so _wgl gives moderngl no backend."""
+    import moderngl
+
+    from greenflux.gpu import context
+    calls = []
+    monkeypatch.setattr(moderngl, "create_context", lambda **kwargs: calls.append(kwargs) or "ctx")
+    with pytest.raises(RuntimeError, match="Windows only"):  # elsewhere "no backend" means X11 or CGL
+        context._wgl()
+    monkeypatch.setattr(context.sys, "platform", "win32")
+    assert context._wgl() == "ctx"
+    assert calls == [{"require": 430, "standalone": True}]
+
+
+def test_macos_gets_no_context_and_the_reason(monkeypatch):
+    from greenflux.gpu import context
+    fakes = FakeBackends(context.BACKENDS)
+    monkeypatch.setattr(context, "BACKENDS", fakes)
+    monkeypatch.setattr(context.sys, "platform", "darwin")
+    monkeypatch.delenv("GREENFLUX_GL_BACKEND", raising=False)
+    with pytest.raises(gf.GLContextError, match=r"macOS: its OpenGL stops at 4\.1, without the compute shaders"):
+        create_context()
+    assert fakes.calls == []
+    # GREENFLUX_GL_BACKEND still forces one, on any platform
+    monkeypatch.setenv("GREENFLUX_GL_BACKEND", "osmesa")
+    with pytest.raises(gf.GLContextError, match="Tried osmesa: no osmesa here"):
+        create_context()
+    assert fakes.calls == [("osmesa", {})]

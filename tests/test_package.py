@@ -5,6 +5,8 @@ import sys
 import tomllib
 from pathlib import Path
 
+import pytest
+
 import greenflux
 from greenflux.cli import main
 
@@ -15,6 +17,18 @@ def test_importing_greenflux_does_not_import_bpy():
     code = "import sys, greenflux, greenflux.gpu.tracer, greenflux.scenes.paper; print('bpy' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_the_public_api_is_the_engine_s_own_objects():
+    """``gf.X`` and ``from greenflux import X`` resolve lazily to the defining module's object."""
+    from greenflux import Material, trace
+    from greenflux.core.material import Material as core_material
+    from greenflux.gpu.tracer import trace as gpu_trace
+    assert Material is core_material and trace is gpu_trace and greenflux.Scene is greenflux.core.scene.Scene
+    assert set(greenflux.__all__) <= set(dir(greenflux))
+    assert all(getattr(greenflux, name) is not None for name in greenflux.__all__)
+    with pytest.raises(AttributeError, match="no attribute 'Nonesuch'"):
+        greenflux.Nonesuch  # noqa: B018
 
 
 def test_core_and_gpu_never_import_bpy():

@@ -7,10 +7,12 @@ from scipy.integrate import trapezoid
 import pytest
 
 from greenflux.core.errors import InputError
-# colour comes through core.spectrum, which imports it with its matplotlib warning silenced.
-from greenflux.core.spectrum import SpectralGrid, Spectrum, colour
+from greenflux.core.spectrum import SpectralGrid, Spectrum, colour_science
 from greenflux.core.units import (AVOGADRO_PER_MOL, LIGHT_SPEED_M_S, PLANCK_J_S,
                                   photon_energy_j, spectrum_watts_per_umol_s, umol_per_joule)
+
+# colour through core.spectrum, which imports it (on first use) with its matplotlib warning silenced
+colour = colour_science()
 
 
 def random_spectrum(rng, lo, hi, n, name="random"):
@@ -202,6 +204,9 @@ def test_constants_are_exact_2019_si():
     assert PLANCK_J_S == 6.62607015e-34
     assert LIGHT_SPEED_M_S == 299792458.0
     assert AVOGADRO_PER_MOL == 6.02214076e23
+    # written out in core.units (SciPy is not imported there): the same as scipy.constants
+    from scipy import constants
+    assert (PLANCK_J_S, LIGHT_SPEED_M_S, AVOGADRO_PER_MOL) == (constants.h, constants.c, constants.N_A)
 
 
 def test_photon_conversions_hand_computed():

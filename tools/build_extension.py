@@ -1,39 +1,52 @@
-"""Build the installable Blender extension: ``build/greenflux-<version>.zip``.
+"""Build the installable Blender extension: one zip per platform, ``build/greenflux-<version>-<platform>.zip``.
 
-    python tools/build_extension.py              # download the wheels, then zip (make extension)
+    python tools/build_extension.py              # resolve and download the wheels, then zip (make extension)
     python tools/build_extension.py --no-wheels  # zip without wheels (tests; no network)
 
-The wheels are those the add-on needs beyond Blender's own numpy, at the versions pinned in
-requirements.txt, for Blender 4.2-5.0's Python 3.11 on linux-x64 (the manifest's platforms). They
-are downloaded by pip into build/wheels (never into git) and listed in the zipped manifest's
-``wheels``, the way Blender's extension system installs them
-(https://docs.blender.org/manual/en/latest/advanced/extensions/python_wheels.html).
+The wheels are the full dependency closure of requirements-extension.txt, chosen by pip's resolver
+for every platform and Python of compatibility.py (``pip install --dry-run --report`` with
+``--only-binary=:all: --platform ... --python-version ...``), constrained by the pins of
+requirements.txt and by the numpy each Blender ships; numpy itself is Blender's and is not bundled.
+Each platform's wheels (for Python 3.11 and 3.13 together) are downloaded into
+build/wheels/<platform>/ (never into git), listed in that zip's manifest, and the resolver's
+choice is written beside the zip (``<zip name>.resolved.json``), the way Blender's extension system installs them
+(https://docs.blender.org/manual/en/latest/advanced/extensions/python_wheels.html); the zips are
+split by platform as Blender's own ``extension build --split-platforms`` splits them.
 """
 
 from __future__ import annotations
 
 import argparse
 import fnmatch
+import importlib.util
+import json
 import re
 import subprocess
 import sys
+import tempfile
 import tomllib
+import urllib.parse
 import zipfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 MANIFEST = "blender_manifest.toml"
-PYTHON_VERSION = "3.11"
-PLATFORMS = ("manylinux_2_28_x86_64", "manylinux2014_x86_64")
-# Engine, then report charts (matplotlib and its own dependencies). numpy is Blender's.
-WHEEL_PACKAGES = ("moderngl", "glcontext", "colour-science", "scipy", "imageio", "pillow", "typing_extensions",
-                  "matplotlib", "contourpy", "cycler", "fonttools", "kiwisolver", "pyparsing", "python-dateutil",
-                  "six")
 # Development files that are not part of the add-on, on top of the manifest's paths_exclude_pattern.
 EXCLUDE = ("/tests/", "/benchmarks/", "/tools/", "/.ci/", "/.venv/", "/build/", "/dist/", "/out/", "/.gl/",
-           "__pycache__/", ".pytest_cache/", ".hypothesis/", "*.egg-info/", "*.pyc", "/.*", "/Makefile",
-           "/pyproject.toml", "/requirements.txt",
-           "/requirements-bench.txt", "/gpu/distributed.py", "/examples/")  # Dask: batch machines, not Blender
+           "/.whl/", "__pycache__/", ".pytest_cache/", ".hypothesis/", "*.egg-info/", "*.pyc", "/.*",
+           "/Makefile", "/pyproject.toml", "/requirements*.txt",
+           "/gpu/distributed.py", "/examples/")  # Dask: batch machines, not Blender
+
+
+def _load_compatibility(root=ROOT):
+    """compatibility.py of the tree being built (stdlib only), without importing the package."""
+    spec = importlib.util.spec_from_file_location("greenflux_compatibility", Path(root) / "compatibility.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+compatibility = _load_compatibility()
 
 
 def _canonical(name: str) -> str:
@@ -52,46 +65,95 @@ def pinned_requirements(path=ROOT / "requirements.txt") -> dict[str, str]:
     return pins
 
 
-def wheel_requirements(path=ROOT / "requirements.txt") -> list[str]:
-    """The ``name==version`` specifiers of the wheels to bundle, as pinned in ``path``."""
-    pins = pinned_requirements(path)
-    missing = [p for p in WHEEL_PACKAGES if _canonical(p) not in pins]
-    if missing:
-        raise SystemExit(f"{path}: no '==' pin for {', '.join(missing)} (bundled wheels must be pinned)")
-    return [pins[_canonical(p)] for p in WHEEL_PACKAGES]
+def constraints(python: str, root=ROOT) -> list[str]:
+    """The resolver's constraints for ``python``: every pin of requirements.txt but numpy's (the
+    development venv's versions are the tested ones), and the numpy Blender ships with that Python."""
+    pins = pinned_requirements(Path(root) / "requirements.txt")
+    pins.pop("numpy", None)
+    pins.pop("bpy", None)
+    return sorted(pins.values()) + [compatibility.BLENDER_NUMPY[python]]
 
 
-def pip_download_command(requirements, dest) -> list[str]:
-    """pip's command line for binary wheels of exactly ``requirements`` (no dependency resolution:
-    the list is complete) for Python 3.11 on manylinux x86-64."""
-    command = [sys.executable, "-m", "pip", "download", "--only-binary=:all:", "--no-deps",
-               "--python-version", PYTHON_VERSION, "--implementation", "cp", "--dest", str(dest)]
-    for platform in PLATFORMS:
-        command += ["--platform", platform]
-    return command + list(requirements)
+def _platform_options(python: str, platform: str) -> list[str]:
+    options = ["--only-binary=:all:", "--python-version", python, "--implementation", "cp"]
+    for tag in compatibility.PLATFORMS[platform]:
+        options += ["--platform", tag]
+    return options
 
 
-def download_wheels(requirements, dest) -> list[Path]:
+def resolve_command(python: str, platform: str, requirements, constraints_file, report) -> list[str]:
+    """pip's resolver, run without installing anything, for ``platform`` and ``python``."""
+    return [sys.executable, "-m", "pip", "install", "--dry-run", "--ignore-installed", "--quiet",
+            "--disable-pip-version-check", "--report", str(report), *_platform_options(python, platform),
+            "-r", str(requirements), "-c", str(constraints_file)]
+
+
+def resolve(python: str, platform: str, root=ROOT) -> list[dict]:
+    """What pip's resolver installs for requirements-extension.txt on ``platform`` with ``python``:
+    ``[{name, version, wheel}]`` sorted by name, numpy (Blender's own) left out."""
+    with tempfile.TemporaryDirectory() as work:
+        work = Path(work)
+        (work / "constraints.txt").write_text("\n".join(constraints(python, root)) + "\n", encoding="utf-8")
+        command = resolve_command(python, platform, Path(root) / "requirements-extension.txt",
+                                  work / "constraints.txt", work / "report.json")
+        done = subprocess.run(command, capture_output=True, text=True)
+        if done.returncode:
+            raise SystemExit(f"pip could not resolve the extension's wheels for Python {python} on {platform}:\n"
+                             + done.stdout + done.stderr)
+        report = json.loads((work / "report.json").read_text(encoding="utf-8"))
+    chosen = []
+    for item in report["install"]:
+        name, version = item["metadata"]["name"], item["metadata"]["version"]
+        wheel = urllib.parse.unquote(item["download_info"]["url"].rsplit("/", 1)[-1].split("#")[0])
+        if not wheel.endswith(".whl"):
+            raise SystemExit(f"{name} {version}: the resolver chose {wheel}, not a wheel")
+        if _canonical(name) != "numpy":
+            chosen.append({"name": name, "version": version, "wheel": wheel})
+    return sorted(chosen, key=lambda w: _canonical(w["name"]))
+
+
+def check_pure_wheels_agree(resolved: dict[str, list[dict]], platform: str) -> None:
+    """Blender installs one version of a package from a zip: a pure-Python wheel shared by the
+    Pythons must be the same version for all of them."""
+    versions: dict[str, set[str]] = {}
+    for wheels in resolved.values():
+        for w in wheels:
+            if w["wheel"].endswith("-none-any.whl"):
+                versions.setdefault(_canonical(w["name"]), set()).add(w["version"])
+    split = {name: sorted(v) for name, v in versions.items() if len(v) > 1}
+    if split:
+        raise SystemExit(f"{platform}: the Pythons' resolutions chose different versions of pure wheels "
+                         f"{split}: pin them in requirements.txt")
+
+
+def download_wheels(resolved: list[dict], python: str, platform: str, dest) -> list[Path]:
+    """The resolved wheels in ``dest`` (pip downloads those not there yet), exactly the files named."""
     dest = Path(dest)
     dest.mkdir(parents=True, exist_ok=True)
-    subprocess.run(pip_download_command(requirements, dest), check=True)
-    return select_wheels(dest, requirements)
-
-
-def select_wheels(folder, requirements) -> list[Path]:
-    """The wheel of each requirement in ``folder`` (one per package: a folder kept from an older
-    pin may hold others, which are left out)."""
-    wanted = {_canonical(r.split("==")[0]): r.split("==")[1] for r in requirements}
-    chosen, found = [], set()
-    for wheel in sorted(Path(folder).glob("*.whl")):
-        name, version = wheel.name.split("-")[:2]
-        if wanted.get(_canonical(name)) == version:
-            chosen.append(wheel)
-            found.add(_canonical(name))
-    missing = sorted(set(wanted) - found)
+    wanted = [w for w in resolved if not (dest / w["wheel"]).is_file()]
+    if wanted:
+        command = [sys.executable, "-m", "pip", "download", "--no-deps", "--quiet", "--disable-pip-version-check",
+                   *_platform_options(python, platform), "--dest", str(dest),
+                   *(f"{w['name']}=={w['version']}" for w in wanted)]
+        subprocess.run(command, check=True)
+    missing = [w["wheel"] for w in resolved if not (dest / w["wheel"]).is_file()]
     if missing:
-        raise SystemExit(f"{folder}: no wheel for {', '.join(f'{m}=={wanted[m]}' for m in missing)}")
-    return chosen
+        raise SystemExit(f"{dest}: pip did not download {', '.join(missing)}")
+    return [dest / w["wheel"] for w in resolved]
+
+
+def platform_wheels(platform: str, cache=None, root=ROOT) -> tuple[list[Path], dict]:
+    """Resolve and download ``platform``'s wheels for every supported Python into ``cache``
+    (default build/wheels/<platform>, kept between builds): (one file per wheel, sorted; the
+    resolver's choice ``{platform, pythons: {python: [{name, version, wheel}]}}``)."""
+    dest = Path(cache) if cache is not None else Path(root) / "build" / "wheels" / platform
+    resolved = {python: resolve(python, platform, root) for python in compatibility.BLENDER_PYTHONS}
+    check_pure_wheels_agree(resolved, platform)
+    files = {}
+    for python, wheels in resolved.items():
+        for path in download_wheels(wheels, python, platform, dest):
+            files[path.name] = path
+    return [files[name] for name in sorted(files)], {"platform": platform, "pythons": resolved}
 
 
 def manifest_with_wheels(text: str, wheels) -> str:
@@ -103,6 +165,17 @@ def manifest_with_wheels(text: str, wheels) -> str:
         head, sep, tail = text.partition("\n[")  # keep it before the first table
         new = f"{head.rstrip()}\n{value}\n{sep}{tail}" if sep else f"{text.rstrip()}\n{value}\n"
     tomllib.loads(new)  # must stay valid TOML
+    return new
+
+
+def manifest_for_platform(text: str, platform: str, wheels) -> str:
+    """The manifest of one platform's zip: ``platforms = [platform]`` and that platform's wheels."""
+    new, count = re.subn(r"(?m)^platforms\s*=\s*\[.*?\]", f'platforms = ["{platform}"]', text, count=1)
+    if not count:
+        raise SystemExit(f"{MANIFEST}: no top-level 'platforms = [...]' line")
+    new = manifest_with_wheels(new, wheels)
+    if tomllib.loads(new)["platforms"] != [platform]:
+        raise SystemExit(f"{MANIFEST}: could not set platforms to {platform}")
     return new
 
 
@@ -142,41 +215,65 @@ def extension_files(root=ROOT, manifest: dict | None = None) -> list[Path]:
     return files
 
 
-def build(root=ROOT, out_dir=None, wheels=None, download=True) -> Path:
-    """Zip the extension into ``out_dir`` (default root/build) with ``blender_manifest.toml`` at
-    the zip's root. ``wheels``: wheel files to bundle; None downloads the pinned ones into
-    out_dir/wheels when ``download`` is true, or bundles none."""
+def zip_name(manifest: dict, platform: str) -> str:
+    """Blender's name for a split-platform package: ``<id>-<version>-<platform with _>.zip``."""
+    return f"{manifest['id']}-{manifest['version']}-{platform.replace('-', '_')}.zip"
+
+
+def build(root=ROOT, out_dir=None, wheels=None, download=True, platforms=None) -> list[Path]:
+    """Zip the extension into ``out_dir`` (default root/build), one zip per platform, each with its
+    ``blender_manifest.toml`` at the zip's root. ``wheels``: ``{platform: [wheel files]}`` to
+    bundle; None resolves and downloads them when ``download`` is true, or bundles none."""
     root = Path(root)
     out_dir = Path(out_dir) if out_dir is not None else root / "build"
     out_dir.mkdir(parents=True, exist_ok=True)
     text = (root / MANIFEST).read_text(encoding="utf-8")
     manifest = tomllib.loads(text)
-    if wheels is None:
-        wheels = download_wheels(wheel_requirements(root / "requirements.txt"), out_dir / "wheels") \
-            if download else []
-    wheels = [Path(w) for w in wheels]
-    packed_manifest = manifest_with_wheels(text, wheels)
-    (out_dir / MANIFEST).write_text(packed_manifest, encoding="utf-8")  # the copy that ships
-    target = out_dir / f"{manifest['id']}-{manifest['version']}.zip"
-    with zipfile.ZipFile(target, "w", compression=zipfile.ZIP_DEFLATED) as z:
-        z.writestr(MANIFEST, packed_manifest)
-        for relative in extension_files(root, manifest):
-            if relative.as_posix() != MANIFEST:
-                z.write(root / relative, relative.as_posix())
-        for wheel in wheels:
-            # Wheels are zips already: stored, not deflated again.
-            z.write(wheel, f"wheels/{wheel.name}", compress_type=zipfile.ZIP_STORED)
-    return target
+    platforms = list(platforms or manifest["platforms"])
+    unknown = [p for p in platforms if p not in compatibility.PLATFORMS]
+    if unknown:
+        raise SystemExit(f"{MANIFEST}: platforms {unknown} have no wheel tags in compatibility.PLATFORMS")
+    files = [r for r in extension_files(root, manifest) if r.as_posix() != MANIFEST]
+    targets = []
+    for platform in platforms:
+        target = out_dir / zip_name(manifest, platform)
+        if wheels is not None:
+            bundled = [Path(w) for w in wheels.get(platform, ())]
+        elif download:
+            bundled, resolved = platform_wheels(platform, root=root)
+            # what the resolver chose, beside the zip (tests compare the zip with it)
+            target.with_suffix(".resolved.json").write_text(json.dumps(resolved, indent=1) + "\n", encoding="utf-8")
+        else:
+            bundled = []
+        packed_manifest = manifest_for_platform(text, platform, bundled)
+        partial = target.with_name(f".{target.name}")  # never leave a half-written zip under the real name
+        try:
+            with zipfile.ZipFile(partial, "w", compression=zipfile.ZIP_DEFLATED) as z:
+                z.writestr(MANIFEST, packed_manifest)
+                for relative in files:
+                    z.write(root / relative, relative.as_posix())
+                for wheel in bundled:
+                    # Wheels are zips already: stored, not deflated again.
+                    z.write(wheel, f"wheels/{wheel.name}", compress_type=zipfile.ZIP_STORED)
+        except BaseException:
+            partial.unlink(missing_ok=True)
+            raise
+        partial.replace(target)
+        targets.append(target)
+    return targets
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--no-wheels", action="store_true", help="bundle no wheels (no download)")
     parser.add_argument("--out", default=str(ROOT / "build"), help="output folder (default: build/)")
+    parser.add_argument("--platform", action="append", choices=sorted(compatibility.PLATFORMS),
+                        help="build only this platform's zip (repeatable; default: the manifest's platforms)")
     args = parser.parse_args(argv)
-    target = build(ROOT, args.out, download=not args.no_wheels)
-    with zipfile.ZipFile(target) as z:
-        print(f"{target}: {len(z.namelist())} files")
+    for target in build(ROOT, args.out, download=not args.no_wheels, platforms=args.platform):
+        with zipfile.ZipFile(target) as z:
+            wheels = [n for n in z.namelist() if n.startswith("wheels/")]
+        print(f"{target}: {len(wheels)} wheels, {target.stat().st_size / 2**20:.1f} MiB")
     return 0
 
 
