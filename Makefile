@@ -54,7 +54,8 @@ study: $(STAMP)
 sweep-example: $(STAMP)
 	$(PY) -m greenflux sweep examples/sweep_greenhouse.toml --out out/sweep
 
-# The installable Blender extension, with the pinned wheels downloaded into build/wheels.
+# The installable Blender extension: one zip per platform in build/, with the wheels pip's resolver
+# chooses for Python 3.11 and 3.13 (downloaded into build/wheels; see tools/build_extension.py).
 extension: $(STAMP)
 	$(PY) tools/build_extension.py
 
