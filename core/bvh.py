@@ -166,7 +166,10 @@ def _morton_order(cent):
     q = (cent * (1023.0 / max(float(cent.max()), 1e-30))).astype(np.uint32)
     for shift, mask in ((16, 0x030000FF), (8, 0x0300F00F), (4, 0x030C30C3), (2, 0x09249249)):
         q = (q | (q << shift)) & np.uint32(mask)
-    return np.argsort(q[0] | (q[1] << 1) | (q[2] << 2)).astype(np.int32)
+    # Stable: equal codes keep their input order. The default quicksort orders ties by numpy
+    # version and CPU (numpy 2 sorts with SIMD), and the storage order reaches the samples and
+    # the median splits: numpy 1.26 and 2.x (Blender 4.2 and 5.1) gave different triangle orders.
+    return np.argsort(q[0] | (q[1] << 1) | (q[2] << 2), kind="stable").astype(np.int32)
 
 
 def _round_out(x, toward):
@@ -356,7 +359,9 @@ def build_bvh(triangles, max_leaf_size=4, n_bins=N_BINS):
         act_id, act_first, act_cnt = slot_id[nxt], slot_first[nxt], slot_cnt[nxt]
         level += 1
 
-    order = np.argsort(first[leaf_of]).astype(np.int32)   # any order within a leaf
+    # Stable, as in _morton_order: the order within a leaf decides exact ties between its
+    # triangles (a ray through a shared edge), so it must not depend on numpy's sort.
+    order = np.argsort(first[leaf_of], kind="stable").astype(np.int32)
     m = next_id
     left, right, first, count = (x[:m].copy() for x in (left, right, first, count))
     node_min, node_max = np.empty((m, 3), _F32), np.empty((m, 3), _F32)

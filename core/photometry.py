@@ -254,7 +254,7 @@ class Photometry:
         bad = np.argwhere(~np.isfinite(cd) | (cd < 0.0))
         if bad.size:
             i, j = bad[0]
-            raise InputError(f"{label}: candela at C={c[i]:g}, γ={g[j]:g} is {cd[i, j]!r}; "
+            raise InputError(f"{label}: candela at C={c[i]:g}, γ={g[j]:g} is {float(cd[i, j])!r}; "
                              "candela must be finite and >= 0")
         if not np.array_equal(cd[0], cd[-1]):
             raise InputError(f"{label}: the C=360 row must equal the C=0 row (the same half-plane)")

@@ -28,7 +28,7 @@ def checked_geometry(name, vertices, faces, what="mesh"):
     bad = ~np.isfinite(v).all(axis=1)
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
-        raise InputError(f"object {name!r}: vertex {i} is not finite: {tuple(v[i])} "
+        raise InputError(f"object {name!r}: vertex {i} is not finite: {tuple(v[i].tolist())} "
                          f"({int(bad.sum())} such vertices)")
     f = np.asarray(faces)
     if f.ndim != 2 or f.shape[1] != 3 or f.shape[0] < 1:
@@ -40,7 +40,7 @@ def checked_geometry(name, vertices, faces, what="mesh"):
     out = (f < 0) | (f >= len(v))
     if out.any():
         i = int(np.flatnonzero(out.any(axis=1))[0])
-        raise InputError(f"object {name!r}: face {i} refers to vertex {tuple(f[i])} "
+        raise InputError(f"object {name!r}: face {i} refers to vertex {tuple(f[i].tolist())} "
                          f"outside 0..{len(v) - 1}")
     return v, f
 

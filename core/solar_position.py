@@ -234,6 +234,6 @@ def checked_range(name, value, low, high):
         raise InputError(f"{name} must be a number or an array of numbers, got {value!r}") from None
     bad = ~np.isfinite(a) | (a < low) | (a > high)
     if np.any(bad):
-        first = a[bad].ravel()[0] if a.ndim else a
+        first = float(a[bad].ravel()[0])  # a float: numpy 2 reprs its scalars as np.float64(...)
         raise InputError(f"{name} must be finite and within [{low:g}, {high:g}], got {first!r}")
     return a

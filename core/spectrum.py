@@ -66,12 +66,12 @@ class Spectrum:
         bad = np.flatnonzero(~np.isfinite(w) | (w <= 0.0))
         if bad.size:
             i = bad[0]
-            raise InputError(f"spectrum '{name}': wavelength at index {i} is {w[i]!r}; "
+            raise InputError(f"spectrum '{name}': wavelength at index {i} is {float(w[i])!r}; "
                              "wavelengths must be finite and > 0 nm")
         bad = np.flatnonzero(~np.isfinite(v))
         if bad.size:
             i = bad[0]
-            raise InputError(f"spectrum '{name}': value at index {i} ({w[i]:g} nm) is {v[i]!r}")
+            raise InputError(f"spectrum '{name}': value at index {i} ({w[i]:g} nm) is {float(v[i])!r}")
         bad = np.flatnonzero(np.diff(w) <= 0.0)
         if bad.size:
             i = bad[0] + 1

@@ -1,5 +1,7 @@
 """Bad scenes and settings fail with an error naming the culprit, before anything is traced."""
 
+import datetime
+
 import numpy as np
 import pytest
 
@@ -49,6 +51,29 @@ def test_face_index_out_of_range():
     f[1, 2] = 99
     with pytest.raises(gf.InputError, match=r"object 'stem'.*face 1"):
         gf.Scene().add_mesh("stem", v, f, gf.Material("grey"))
+
+
+def test_messages_show_the_numbers_as_written_under_any_numpy():
+    """numpy 2 (Blender 5.1) reprs its scalars as np.float64(nan); the culprit's value must read
+    the same as under numpy 1.26."""
+    from greenflux.core.photometry import Photometry
+    v, f = grid_plane(1.0, 1.0, 1, 1)
+    bad_v, bad_f = v.copy(), f.copy()
+    bad_v[2, 1], bad_f[1, 2] = np.nan, 99
+    cd = np.ones((2, 3))
+    cd[:, 1] = -1.0
+    when = datetime.datetime(2024, 6, 21, 12, tzinfo=datetime.timezone.utc)
+    for make, shown in (
+            (lambda: gf.Scene().add_mesh("leaf", bad_v, f, gf.Material("grey")), "(0.5, nan, 0.0)"),
+            (lambda: gf.Scene().add_mesh("stem", v, bad_f, gf.Material("grey")), "(0, 3, 99)"),
+            (lambda: gf.Spectrum([400.0, np.nan], [1.0, 2.0]), "index 1 is nan;"),
+            (lambda: gf.Spectrum([400.0, 500.0], [1.0, np.inf]), "(500 nm) is inf"),
+            (lambda: Photometry([0.0, 360.0], [0.0, 90.0, 180.0], cd), "γ=90 is -1.0;"),
+            (lambda: gf.solar_position(99.0, 5.0, when), "got 99.0"),
+            (lambda: gf.solar_position([10.0, 99.0], 5.0, when), "got 99.0")):
+        with pytest.raises(gf.InputError) as err:
+            make()
+        assert shown in str(err.value) and "np." not in str(err.value)
 
 
 def test_duplicate_object_name():

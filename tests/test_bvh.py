@@ -309,3 +309,21 @@ def test_sah_cost_of_hand_made_trees():
     assert bvh.sah_cost() == pytest.approx(1 + 2 * 3 / 5)
     assert bvh.depth() == 1
     assert build_bvh(soup(3)).sah_cost() == pytest.approx(3.0)    # one leaf of three
+
+
+def test_ties_keep_the_storage_order():
+    """Equal Morton codes and the triangles of one leaf stay in input order. numpy's default
+    quicksort orders ties by numpy version and CPU, and the order within a leaf decides which
+    face a ray through a shared edge counts for: per-face results of one scene and seed differed
+    by 0.3 % between numpy 1.26 (Blender 4.2) and numpy 2 (Blender 5.1) before the sorts were stable."""
+    rng = np.random.default_rng(2)
+    group = np.arange(2000) // 40                     # 50 points, each 40 times
+    order = bvh_module._morton_order(np.repeat(rng.random((50, 3)), 40, axis=0).T)
+    for k in range(50):
+        assert np.all(np.diff(order[group[order] == k]) > 0)
+    cells = rng.integers(0, 40, (20000, 3)) * 0.05    # many triangles share a cell
+    bvh = build_bvh(cells[:, None, :] + rng.uniform(-0.01, 0.01, (20000, 3, 3)))
+    leaves = np.flatnonzero(bvh.count > 1)
+    assert leaves.size > 1000
+    for first, count in zip(bvh.first[leaves], bvh.count[leaves]):
+        assert np.all(np.diff(bvh.order[first:first + count]) > 0)
