@@ -317,7 +317,7 @@ class TraceJob:
                 buf.bind_to_storage_buffer(binding)
             for buf in self._tallies.values():
                 buf.clear()
-            if self.settings.stratified:  # a new random digital shift of the Sobol' points per batch
+            if self.settings.stratified:  # a new Owen scramble of the Sobol' points per batch
                 self.program["u_scramble"] = _scramble_key(self.settings.seed, batch)
             done = 0
             while done < batch_photons:

@@ -35,11 +35,30 @@ Rng rng_for_photon(uint64_t seed, uint64_t photon) {
 #define STRATIFIED 0
 #endif
 
+// Owen's nested uniform scramble of a 32-bit binary fraction (Owen 1995), by the hash-based
+// Laine-Karras permutation with Burley's constants (Burley 2020, "Practical Hash-based Owen
+// Scrambling", JCGT 9(4)): in bit-reversed order, adding the seed and XOR-ing with even multiples
+// changes each digit by the digits above it only, so every elementary interval is permuted on
+// its own, as Owen's scramble requires.
+uint owen_scramble(uint v, uint seed) {
+    uint x = bitfieldReverse(v) + seed;
+    x ^= x * 0x6c50b47cu;
+    x ^= x * 0xb82f1e52u;
+    x ^= x * 0xc7afe638u;
+    x ^= x * 0x8d22f6e6u;
+    return bitfieldReverse(x);
+}
+
 // Point k of the two-dimensional Sobol' sequence (a (0,2)-sequence: every 2^m consecutive points
-// from a multiple of 2^m stratify the square into 2^m cells of every shape), with a random digital
-// shift ``key`` (XOR, Owen 1995 / Matousek 1998): each point is uniform, so estimates stay unbiased,
-// and a new key per batch keeps batches independent for the error bars. Dimension 2 uses the
-// generator v1 = 2^31, v(i+1) = v(i) ^ (v(i) >> 1).
+// from a multiple of 2^m stratify the square into 2^m cells of every shape), Owen-scrambled with
+// the batch's ``key``: each point is uniform, so estimates stay unbiased, and a new key per batch
+// keeps batches independent for the error bars. A random digital shift (XOR with the key), used
+// before, moves the whole net rigidly: the faces' errors in a batch then move together and the
+// batch estimates scatter with heavy tails (a face 6.4 standard errors off in 30 seeds of the
+// point lamp over a black plane); the nested scramble randomises each elementary interval apart
+// (that sweep: chi-square over 128 faces 135 ± 20 against 146 ± 67, largest |z| 4.5 against 6.4)
+// at the same accuracy (per-face errors 0.32× plain Monte Carlo's against 0.33×). Dimension 2
+// uses the generator v1 = 2^31, v(i+1) = v(i) ^ (v(i) >> 1).
 vec2 sobol2(uint k, uvec2 key) {
     uint x = bitfieldReverse(k);
     uint y = 0u, v = 0x80000000u;
@@ -47,7 +66,7 @@ vec2 sobol2(uint k, uvec2 key) {
         if ((i & 1u) != 0u) y ^= v;
         v ^= v >> 1u;
     }
-    x ^= key.x;
-    y ^= key.y;
+    x = owen_scramble(x, key.x);
+    y = owen_scramble(y, key.y);
     return vec2(float(x >> 8u), float(y >> 8u)) * (1.0 / 16777216.0);
 }

@@ -74,7 +74,7 @@ uniform float u_ray_offset;    // m, least origin offset off a surface after sca
 uniform float u_min_power;     // fraction of initial power below which a photon is cut (USE_MIN_POWER)
 uniform float u_roulette;      // fraction of initial power below which roulette plays (USE_ROULETTE)
 uniform uint u_batch_offset;   // index of this dispatch's first photon within its batch (STRATIFIED)
-uniform uvec2 u_scramble;      // the batch's random digital shift (STRATIFIED)
+uniform uvec2 u_scramble;      // the batch's Owen-scramble seeds (STRATIFIED)
 
 const float UNIT = 4294967296.0;  // fixed-point units per photon power
 

@@ -3,7 +3,6 @@ dome face absorbs measures the patch's scattering direction density (a virtual
 gonioreflectometer), and helpers to integrate a density over the faces and to judge the fit."""
 
 import numpy as np
-from scipy import stats
 
 import greenflux as gf
 from greenflux.core.geometry import triangle_midpoint_rule, triangle_solid_angle_sr
@@ -71,24 +70,6 @@ def face_probabilities(triangles, density, order=24):
     w *= (triangle_solid_angle_sr(tris, (0.0, 0.0, 0.0)) / w.sum(axis=1))[:, None]
     dirs = x / r[..., None]
     return np.sum(w * density(dirs.reshape(-1, 3)).reshape(w.shape), axis=1)
-
-
-def chi2_statistic(measured_w, stderr_w, expected_w):
-    """Σ z² over the faces, z = (measured - expected) / reported standard error."""
-    return float(np.sum(((measured_w - expected_w) / stderr_w) ** 2))
-
-
-def chi2_bounds(faces, batches, alpha):
-    """Two-sided acceptance interval of :func:`chi2_statistic` at level ``alpha`` for ``faces``
-    faces with batch-means errors from ``batches`` batches. Each z is then Student-t with
-    ν = batches - 1 (mean of z² ν/(ν-2), variance 2ν²(ν-1)/((ν-2)²(ν-4))); the sum over
-    (nearly independent) faces is matched in mean and variance by a scaled chi-square
-    c·χ²_d (Satterthwaite 1946) whose quantiles give the interval."""
-    nu = batches - 1
-    mean = faces * nu / (nu - 2)
-    var = faces * 2 * nu**2 * (nu - 1) / ((nu - 2) ** 2 * (nu - 4))
-    c, d = var / (2 * mean), 2 * mean**2 / var
-    return c * stats.chi2.ppf(alpha / 2, d), c * stats.chi2.ppf(1 - alpha / 2, d)
 
 
 def cosine_density(dirs, axis=(0.0, 0.0, 1.0)):

@@ -9,12 +9,13 @@ is Student-t with batches - 1 degrees of freedom when the errors are honest, so 
 
 The seed is the independent unit. Faces of one seed are not independent under stratified
 emission: every face shares each batch's random digital shift of the Sobol' points, so their
-errors are correlated (a chi-square over the faces of one trace, which assumes independence,
-is therefore too wide a test: over 100 seeds of tests/test_inverse_square.py's point lamp its
-sum over 128 faces had a standard deviation of 40-43 against 16 for independent faces, while the
-per-face coverage was 0.947-0.950 against 0.946 for t_31). So each seed gives one fraction and one
-mean z², and their averages over the seeds are held to the expected values within 4 standard
-errors of that average (the standard error from the seeds' own scatter).
+errors may be correlated. So each seed gives one fraction and one mean z², and their averages
+over the seeds are held to the expected values within 4 standard errors of that average (the
+standard error from the seeds' own scatter); and the scatter of Σ z² over the seeds must be that
+of independent figures. With the random digital shift used before (shaders/rng.glsl), the faces'
+errors in a batch moved together: over 100 seeds of tests/test_inverse_square.py's point lamp,
+Σ z² over 128 faces scattered with a standard deviation of 40-43 against 19 for independent
+faces, and one face was 6.4 standard errors off in 30 seeds.
 """
 
 import numpy as np
@@ -79,7 +80,12 @@ def sun_scene():
     tris = plane(scene)
     scene.add_lamp(gf.SunLamp((0.0, 0.0, -1.0), irradiance=400.0))
     area = 0.5 * np.linalg.norm(np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0]), axis=1)
-    return scene, {"plane": 400.0 * area, "beam_covers_plane": True}
+    # The beam's origins are an affine image of the Sobol' square, so the two triangles of a quad
+    # are images of the two halves of a parallelogram: a point of the net falls in one or the
+    # other, their errors are opposite, and Σ z² over the faces is not a sum of independent terms
+    # (its spread over the seeds was 1.57 times that of independent faces, 5.6 times before
+    # Owen scrambling). Coverage is checked per face all the same.
+    return scene, {"plane": 400.0 * area, "beam_covers_plane": True, "correlated_faces": True}
 
 
 def area_scene():
@@ -164,7 +170,7 @@ def seed_figures(res, truths):
     return out
 
 
-def check_coverage(per_seed, label):
+def check_coverage(per_seed, label, independent=True):
     """Seed-level averages of the fraction |z| < 2 and of the mean z² against Student-t's."""
     inside = np.array([np.mean(np.abs(z) < 2.0) for z in per_seed])
     mean_z2 = np.array([np.mean(z**2) for z in per_seed])
@@ -182,6 +188,18 @@ def check_coverage(per_seed, label):
         rows.append((label, name, float(values.mean()), expected, bound))
         assert abs(values.mean() - expected) < bound, f"{label}: {name} {values.mean():.4f}, expected " \
                                                       f"{expected:.4f} ± {bound:.4f} over {n} seeds"
+    if independent and not all(len(z) == 1 for z in per_seed):
+        # the faces of one trace as good as independent: Σ z² scatters over the seeds as a sum of
+        # independent t² does (tests/batch_statistics.py). Rigidly shifted Sobol' points (a random
+        # digital shift, as before Owen scrambling) made it scatter 3-4 times wider here.
+        sums = np.array([np.sum(z**2) for z in per_seed])
+        figures = np.array([len(z) for z in per_seed])
+        var_t2 = 2 * NU**2 * (NU - 1) / ((NU - 2) ** 2 * (NU - 4))
+        ratio = float(np.std(sums - figures * MEAN_Z2, ddof=1) / np.sqrt(np.mean(figures) * var_t2))
+        bound = 1.0 + 5.0 / np.sqrt(2 * (n - 1))  # 5 standard errors of a sample standard deviation
+        rows.append((label, "Σz² spread", ratio, 1.0, bound - 1.0))
+        assert ratio < bound, f"{label}: Σ z² over the figures of a trace scatters {ratio:.2f} times as " \
+                              f"widely as for independent figures (bound {bound:.2f}): correlated errors"
     return rows
 
 
@@ -196,6 +214,7 @@ def test_errors_cover_the_truth_under_the_default_sampling(gl, emitter):
             figures.setdefault(kind, []).append(z)
     rows = []
     for kind, per_seed in figures.items():
-        rows += check_coverage(per_seed, f"{emitter} per {kind}")
+        rows += check_coverage(per_seed, f"{emitter} per {kind}",
+                               independent=not (kind == "face" and truths.get("correlated_faces")))
     for row in rows:
         print("%-28s %-15s %.4f (expected %.4f ± %.4f)" % row)

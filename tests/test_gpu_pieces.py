@@ -2,6 +2,7 @@
 the OSMesa fallback giving the same photons as EGL, and the backends each platform tries."""
 
 import ctypes.util
+import os
 
 import numpy as np
 import pytest
@@ -69,8 +70,11 @@ def test_64_bit_tally_carries_exactly(gl):
     out.release(), data.release()
 
 
-@pytest.mark.skipif(ctypes.util.find_library("OSMesa") is None, reason="libOSMesa not installed")
 def test_osmesa_fallback_traces_the_same_photons(gl):
+    if ctypes.util.find_library("OSMesa") is None:
+        if os.environ.get("CI"):  # .ci/run installs libosmesa6: its absence there is a failure
+            pytest.fail("libOSMesa not installed in CI: the OSMesa fallback went untested")
+        pytest.skip("libOSMesa not installed (Debian/Ubuntu: libosmesa6)")
     scene = complex_scene(cubes=20, seed=9, per_face=True)
     a = gf.trace(scene, photons=5_000, seed=3)
     b = gf.trace(scene, photons=5_000, seed=3, context=create_context("osmesa"))

@@ -1,9 +1,12 @@
 """Inverse-square cosine law: a point and a spot lamp over a large black plane.
 
 Each face of a black plane absorbs exactly I · Ω, where Ω is the solid angle it subtends at the
-lamp (the exact integral of I cos θ / r² over its area; Van Oosterom & Strackee 1983). Every face
-tested must lie within 3 standard errors; over all faces, the z-scores must also be standard
-normal (chi-square within its 0.1 %-99.9 % range, no |z| beyond the Bonferroni bound).
+lamp (the exact integral of I cos θ / r² over its area; Van Oosterom & Strackee 1983). Over all
+faces the z-scores must be Student-t with batches - 1 degrees of freedom, as honest batch-means
+errors make them: no |z| beyond its Bonferroni bound, Σ z² within its scaled chi-square interval.
+Under the default (stratified) emission the faces are nearly independent since the Sobol' points
+are Owen-scrambled per batch (shaders/rng.glsl); tests/test_error_coverage.py checks the coverage
+over many seeds.
 """
 
 import numpy as np
@@ -13,6 +16,8 @@ from scipy import stats
 import greenflux as gf
 from greenflux.core.geometry import triangle_midpoint_rule, triangle_solid_angle_sr
 from greenflux.scenes.primitives import grid_plane
+
+from batch_statistics import chi2_bounds, chi2_statistic, max_abs_z_bound
 
 BATCHES = 32
 
@@ -25,13 +30,16 @@ def black_plane_scene(lamp):
     return scene, v[f]
 
 
-def check_faces(absorbed, stderr, truth, tested):
+def check_faces(absorbed, stderr, truth, batches=BATCHES):
+    """Every face's z-score against the truth: with honest batch-means errors each is Student-t
+    with batches - 1 degrees of freedom, so the largest |z| stays below its Bonferroni bound and
+    Σ z² within its scaled chi-square interval (tests/batch_statistics.py), both at 0.2 %."""
     z = (absorbed - truth) / stderr
-    assert np.all(np.abs(z[tested]) < 3.0), f"faces beyond 3σ: {np.round(z[tested], 2)}"
     n = len(z)
-    assert np.abs(z).max() < stats.norm.isf(0.001 / (2 * n))
-    chi2 = float(np.sum(z * z))
-    assert stats.chi2.ppf(0.001, n) < chi2 < stats.chi2.ppf(0.999, n), chi2
+    worst = int(np.argmax(np.abs(z)))
+    assert abs(z[worst]) < max_abs_z_bound(n, batches, 0.002), f"face {worst}: z = {z[worst]:.2f}"
+    lo, hi = chi2_bounds(n, batches, 0.002)
+    assert lo < chi2_statistic(absorbed, stderr, truth) < hi
 
 
 def test_point_lamp_over_black_plane(gl):
@@ -40,8 +48,7 @@ def test_point_lamp_over_black_plane(gl):
     res = gf.trace(scene, photons=400_000, seed=11, batches=BATCHES)
     intensity_w_sr = 500.0 / (4 * np.pi)
     truth = intensity_w_sr * triangle_solid_angle_sr(tris, lamp.position)
-    tested = np.arange(0, len(tris), 9)  # a spread of faces, near and far
-    check_faces(res.total("plane", per_face=True), res.total_stderr("plane", per_face=True), truth, tested)
+    check_faces(res.total("plane", per_face=True), res.total_stderr("plane", per_face=True), truth)
     assert res.ledger["absorbed"] == pytest.approx(truth.sum(), abs=4 * res.ledger_stderr["absorbed"])
 
 
@@ -56,7 +63,7 @@ def test_spot_lamp_over_black_plane(gl):
     intensity_w_sr = 800.0 / (2 * np.pi * (1 - lamp.cos_outer))
     truth = intensity_w_sr * triangle_solid_angle_sr(tris, lamp.position)
     got, err = res.total("plane", per_face=True), res.total_stderr("plane", per_face=True)
-    check_faces(got[inside], err[inside], truth[inside], np.arange(0, inside.sum(), 3))
+    check_faces(got[inside], err[inside], truth[inside])
     assert np.all(got[outside] == 0.0)
     # The whole cone lands on the plane (40° at 3 m reaches 2.5 m < 4 m): nothing escapes.
     assert res.ledger["escaped"] == 0.0 and res.ledger["absorbed"] == pytest.approx(800.0, rel=1e-12)
@@ -81,7 +88,7 @@ def test_soft_edge_spot_profile(gl):
         truth[i] = irradiance.mean() * 0.5 * np.linalg.norm(np.cross(t[1] - t[0], t[2] - t[0]))
     lit = truth > 1e-2 * truth.max()  # faces with enough photons per batch for normal z-scores
     got, err = res.total("plane", per_face=True), res.total_stderr("plane", per_face=True)
-    check_faces(got[lit], err[lit], truth[lit], np.arange(0, lit.sum(), 3))
+    check_faces(got[lit], err[lit], truth[lit])
     assert res.ledger["absorbed"] == pytest.approx(300.0, rel=1e-12)
 
 def test_faces_of_one_mesh_can_have_different_materials(gl):
@@ -98,7 +105,7 @@ def test_faces_of_one_mesh_can_have_different_materials(gl):
     got, err = res.total("plane", per_face=True), res.total_stderr("plane", per_face=True)
     assert np.all(got[which == 1] == 0.0)
     truth = 500.0 / (4 * np.pi) * triangle_solid_angle_sr(v[f], lamp.position)
-    check_faces(got[which == 0], err[which == 0], truth[which == 0], np.arange(0, 64, 7))
+    check_faces(got[which == 0], err[which == 0], truth[which == 0])
 
 
 def test_face_groups_tally_triangles_together(gl):
@@ -118,4 +125,4 @@ def test_face_groups_tally_triangles_together(gl):
     # Same photons: each group is exactly the sum of its two triangles (integer tallies).
     np.testing.assert_allclose(got, b.total("plane", per_face=True).reshape(2, 64).sum(axis=0), rtol=1e-12)
     truth = (500.0 / (4 * np.pi) * triangle_solid_angle_sr(v[f], lamp.position)).reshape(2, 64).sum(axis=0)
-    check_faces(got, a.total_stderr("plane", per_face=True), truth, np.arange(0, 64, 7))
+    check_faces(got, a.total_stderr("plane", per_face=True), truth)

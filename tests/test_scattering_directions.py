@@ -13,7 +13,8 @@ import pytest
 
 import greenflux as gf
 from greenflux.core.cover import Cover, slab_reflectance_transmittance
-from scattering_scenes import (chi2_bounds, chi2_statistic, cosine_density, dome, face_probabilities,
+from batch_statistics import chi2_bounds, chi2_statistic
+from scattering_scenes import (cosine_density, dome, face_probabilities,
                                patch_scene, phong_density, sin2_power_density, uniform_hemisphere_density)
 
 BATCHES = 50

@@ -9,11 +9,12 @@ sphere, so face i absorbs (1 - R) P [Ω_i / 4π + (A_i / A) (R - R^D) / (1 - R)]
 
 import numpy as np
 import pytest
-from scipy import stats
 
 import greenflux as gf
 from greenflux.core.geometry import triangle_areas_m2, triangle_solid_angle_sr
 from greenflux.scenes.primitives import icosphere
+
+from batch_statistics import chi2_bounds, max_abs_z_bound
 
 P_W = 250.0
 
@@ -26,10 +27,13 @@ def sphere_scene(reflectance, lamp, subdivisions=3):
     return scene, v[f]
 
 
-def z_scores_ok(z):
+def z_scores_ok(z, batches=32):
+    """Student-t z-scores (batches - 1 degrees of freedom, as batch-means errors make them): the
+    largest within its Bonferroni bound, Σ z² within its scaled chi-square interval, at 0.2 %."""
     n = len(z)
-    assert np.abs(z).max() < stats.norm.isf(0.001 / (2 * n)), np.abs(z).max()
-    assert stats.chi2.ppf(0.001, n) < float(np.sum(z * z)) < stats.chi2.ppf(0.999, n)
+    assert np.abs(z).max() < max_abs_z_bound(n, batches, 0.002), np.abs(z).max()
+    lo, hi = chi2_bounds(n, batches, 0.002)
+    assert lo < float(np.sum(z * z)) < hi, (lo, float(np.sum(z * z)), hi)
 
 
 @pytest.mark.parametrize("lamp", [gf.PointLamp((0.2, -0.1, 0.3), power=P_W),
