@@ -3,7 +3,9 @@
 A quick run (2e4 photons each) checks that the three absorbed totals, and the ground's, agree
 within 4 combined σ, and that the engines count the same segments per photon. Times are never
 asserted. The peers are optional benchmark dependencies (requirements-bench.txt, not in CI's
-requirements.txt): without them this module is skipped, the one skip of that kind.
+requirements.txt): without them this module is skipped, the one skip of that kind; CI compares
+GreenFlux with their recorded run instead (tests/test_peer_reference.py), which a test here
+records afresh and checks against the stored one.
 """
 
 import pytest
@@ -57,3 +59,18 @@ def test_an_engine_that_cannot_run_says_why():
     assert "DID NOT RUN: RuntimeError: no GL context" in text
     assert "DID NOT RUN: not installed" in text
     assert peers.comparisons(runs) == []
+
+
+def test_a_fresh_recording_agrees_with_the_stored_reference(tmp_path):
+    """``python -m greenflux.benchmarks.peer_reference`` re-records tests/data/peer_reference.json;
+    a fresh recording (another seed, fewer photons) must agree with the stored one."""
+    from greenflux.benchmarks import peer_reference
+
+    fresh = peer_reference.record(tmp_path / "reference.json", photons=200_000, seed=peer_reference.SEED + 1)
+    assert [r["engine"] for r in fresh["runs"]] == list(peer_reference.PEERS)
+    _, stored = peer_reference.load()
+    _, again = peer_reference.load(tmp_path / "reference.json")
+    for new, old in zip(again, stored):
+        new.engine += " (fresh)"
+        for c in peers.comparisons([new, old]):
+            assert c["agree"], f"{c['what']}: {c['a']} {c['a_w']:.3f} W vs {c['b']} {c['b_w']:.3f} W, z = {c['z']:+.2f}"

@@ -102,12 +102,12 @@ def run(mutation: Mutation) -> tuple[str, float, str]:
 def main(argv=None) -> int:
     words = list(argv if argv is not None else sys.argv[1:])
     chosen = [m for m in MUTATIONS if not words or any(w.lower() in m.name.lower() for w in words)]
-    print(f"{'mutation':<54} {'verdict':<12} {'s':>6}  tests")
+    print(f"{'mutation':<58} {'verdict':<12} {'s':>6}  tests")
     survived = 0
     for mutation in chosen:
         verdict, seconds, detail = run(mutation)
         survived += verdict != "killed"
-        print(f"{mutation.name:<54} {verdict:<12} {seconds:6.0f}  {', '.join(mutation.tests)}: {detail}", flush=True)
+        print(f"{mutation.name:<58} {verdict:<12} {seconds:6.0f}  {', '.join(mutation.tests)}: {detail}", flush=True)
     print(f"{len(chosen) - survived} of {len(chosen)} killed")
     return 1 if survived else 0
 
