@@ -6,6 +6,7 @@ no test needs data from outside the repository.
 
 import numpy as np
 
+from batch_statistics import chi2_bounds, chi2_statistic, max_abs_z_bound
 from greenflux.core.ies import write_ies
 from greenflux.core.photometry import Photometry
 
@@ -113,3 +114,15 @@ class OperatorSelf:
     def __getattr__(self, name):
         attr = getattr(self._cls, name)
         return attr.__get__(self) if callable(attr) and not isinstance(attr, type) else attr
+
+
+def assert_calibrated(measured, stderr, expected, batches, alpha=0.002, independent=True):
+    """Student-t z-scores (batches - 1 degrees of freedom): the largest within its Bonferroni
+    bound and, for ``independent`` figures (faces, cells; not the buckets of one spectrum, which
+    the same photons carry), Σ z² within its scaled chi-square interval (tests/batch_statistics.py)."""
+    measured, stderr, expected = (np.asarray(x, dtype=np.float64) for x in (measured, stderr, expected))
+    z = (measured - expected) / stderr
+    assert np.abs(z).max() < max_abs_z_bound(len(z), batches, alpha), f"worst |z| = {np.abs(z).max():.2f}"
+    if independent and len(z) > 1:
+        lo, hi = chi2_bounds(len(z), batches, alpha)
+        assert lo < chi2_statistic(measured, stderr, expected) < hi, (lo, float(np.sum(z * z)), hi)

@@ -11,7 +11,7 @@ import json
 
 import numpy as np
 
-from blender_helpers import add_object, grid_mesh, light
+from blender_helpers import add_object, assert_calibrated, grid_mesh, light
 from greenflux.core.geometry import triangle_solid_angle_sr
 from greenflux.core.leaf_presets import leaf_preset
 from greenflux.core.prospect import prospect_d
@@ -59,10 +59,9 @@ def test_a_leaf_preset_leaf_absorbs_what_its_optics_say(blender):
                          + triangle_solid_angle_sr(quads[:, [0, 2, 3]], LAMP_AT)))
     absorptance = 1.0 - expected_optics[:, 0] - expected_optics[:, 1]
     expected = POWER_W / grid.n_buckets * omega / (4 * np.pi) * absorptance  # equal energy per bucket
-    z = (np.array(entry["spectrum_w"]) - expected) / np.array(entry["spectrum_stderr_w"])
-    assert np.all(np.abs(z) < 5.0), f"worst |z| = {np.abs(z).max():.2f}"
-    z_total = (entry["absorbed_w"] - expected.sum()) / entry["absorbed_stderr_w"]
-    assert abs(z_total) < 5.0
+    assert_calibrated(entry["spectrum_w"], entry["spectrum_stderr_w"], expected, scene.greenflux.batches,
+                      independent=False)
+    assert_calibrated([entry["absorbed_w"]], [entry["absorbed_stderr_w"]], [expected.sum()], scene.greenflux.batches)
 
 
 def test_prospect_traits_make_the_material_and_its_preview(blender):

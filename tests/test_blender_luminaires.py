@@ -13,8 +13,8 @@ import math
 import numpy as np
 import pytest
 
-from blender_helpers import (OperatorSelf, black_plane, face_attribute, ies_file, light, photometry,
-                             scene_state)
+from blender_helpers import (OperatorSelf, assert_calibrated, black_plane, face_attribute, ies_file, light,
+                             photometry, scene_state)
 from greenflux.core.lamp_output import radiant_power_w
 from greenflux.core.lamp_presets import lamp_preset
 from greenflux.core.photometric_lamp import PhotometricLamp
@@ -75,9 +75,8 @@ def test_ies_light_over_a_black_ground_follows_its_turned_distribution(blender, 
     assert bpy.ops.greenflux.trace() == {"FINISHED"}
     absorbed = face_attribute(ground.data, "greenflux_absorbed")
     stderr = face_attribute(ground.data, "greenflux_absorbed_stderr")
-    expected = expected_face_absorption(vertices, faces, np.array([0.2, -0.1, 2.0]), rz90)
-    z = (absorbed - expected) / np.sqrt(stderr**2 + (2e-3 * expected) ** 2)
-    assert np.all(np.abs(z) < 5.0), f"worst |z| = {np.abs(z).max():.2f}"
+    expected = expected_face_absorption(vertices, faces, np.array([0.2, -0.1, 2.0]), rz90, samples=48)
+    assert_calibrated(absorbed, stderr, expected, scene.greenflux.batches)
     north = vertices[faces].mean(axis=1)[:, 1] > 0.0
     assert absorbed[north].sum() > 1.05 * absorbed[~north].sum()  # C0, the bright side, faces +Y
     document = json.loads(scene.greenflux.result_json)

@@ -12,7 +12,8 @@ import json
 import numpy as np
 import pytest
 
-from blender_helpers import add_object, black_plane, face_attribute, grid_mesh, light, polygon_areas, sensor_plane
+from blender_helpers import (add_object, assert_calibrated, black_plane, face_attribute, grid_mesh, light, polygon_areas,
+                             sensor_plane)
 from greenflux.core.geometry import triangle_solid_angle_sr
 from greenflux.core.lamp_output import ppf_per_watt_umol_j
 from greenflux.core.spectrum import Spectrum
@@ -54,8 +55,7 @@ def test_a_sensor_plane_reads_the_lamp_face_by_face(blender):
     omega = (triangle_solid_angle_sr(quads[:, [0, 1, 2]], LAMP_AT) + triangle_solid_angle_sr(quads[:, [0, 2, 3]], LAMP_AT))
     irradiance = POWER_W * omega / (4 * np.pi) / polygon_areas(mesh)
     per_watt = ppf_per_watt_umol_j(Spectrum([300.0, 800.0], [1.0, 1.0]))  # equal energy over the traced range
-    z = (ppfd - irradiance * per_watt) / stderr
-    assert np.all(np.abs(z) < 5.0), f"worst |z| = {np.abs(z).max():.2f}"
+    assert_calibrated(ppfd, stderr, irradiance * per_watt, scene.greenflux.batches)
     np.testing.assert_allclose(face_attribute(mesh, "greenflux_irradiance") * per_watt, ppfd, rtol=1e-5)
     # equal energy per nm: R:FR is the ratio of the bands' mean wavelengths (photons per joule ∝ λ)
     np.testing.assert_allclose(face_attribute(mesh, "greenflux_red_far_red"), 660.0 / 730.0, rtol=0.03)
