@@ -16,7 +16,8 @@ from blender_helpers import (add_object, assert_calibrated, black_plane, face_at
                              sensor_plane)
 from greenflux.core.geometry import triangle_solid_angle_sr
 from greenflux.core.lamp_output import ppf_per_watt_umol_j
-from greenflux.core.spectrum import Spectrum
+from greenflux.core.plant_figures_buckets import ppfd_from_buckets, ypf_from_buckets
+from greenflux.core.spectrum import SpectralGrid, Spectrum
 
 LAMP_AT = (0.1, 0.2, 2.0)
 POWER_W = 100.0
@@ -59,7 +60,13 @@ def test_a_sensor_plane_reads_the_lamp_face_by_face(blender):
     np.testing.assert_allclose(face_attribute(mesh, "greenflux_irradiance") * per_watt, ppfd, rtol=1e-5)
     # equal energy per nm: R:FR is the ratio of the bands' mean wavelengths (photons per joule ∝ λ)
     np.testing.assert_allclose(face_attribute(mesh, "greenflux_red_far_red"), 660.0 / 730.0, rtol=0.03)
-    assert np.all(face_attribute(mesh, "greenflux_ypf") > 0.0)
+    # YPF: the same photons weighted by McCree's relative quantum efficiency; every cell sees the
+    # lamp's equal-energy buckets (direct light on a black ground), so YPF / PPFD is that spectrum's
+    grid = SpectralGrid(300, 800, 5)
+    flat = np.ones(grid.n_buckets)
+    ypf_per_ppfd = ypf_from_buckets(grid, flat) / ppfd_from_buckets(grid, flat)
+    assert 0.7 < ypf_per_ppfd < 0.95
+    np.testing.assert_allclose(face_attribute(mesh, "greenflux_ypf"), ppfd * ypf_per_ppfd, rtol=1e-5)
 
     entry = json.loads(scene.greenflux.result_json)["sensors"]["Sensor"]
     area = polygon_areas(mesh)

@@ -166,7 +166,7 @@ def test_tiny_absorptance_is_counted_on_average(gl, absorptance):
     # Stochastic rounding adds at most 1/4 unit² of variance per deposit; A itself is float32 (6e-8).
     sigma = np.sqrt(photons * 0.25) * watts_per_unit + 6e-8 * expected
     assert abs(got - expected) < 4 * sigma, (got, expected, sigma)
-    assert np.all(res.total("film", per_face=True) > 0.0)
+    assert res.total("film", per_face=True).sum() == pytest.approx(got, rel=1e-12)  # the faces make the object
 
 
 # -- spectral resolution ------------------------------------------------------------------------

@@ -101,6 +101,12 @@ def test_plant_figures_of_sensors_and_faces(gl):
     photons = ppfd_from_buckets(res.grid, res.absorbed("leaf", per_face=True))
     assert np.allclose(absorbed, photons / area, rtol=1e-12)
     assert res.ppf_umol_s("leaf") == pytest.approx(photons.sum(), rel=1e-12)
-    assert np.all(np.isfinite(res.red_far_red("bench")))
+    # R:FR of each cell is the ratio of its own spectrum's red and far-red photons (Smith 1982
+    # bands); walls (R = 0.6 grey) and the leaf shift it a little from the lamp's D65 value
+    from greenflux.core.plant_figures_buckets import red_far_red_from_buckets
+    cells = np.array([red_far_red_from_buckets(res.grid, row) for row in e])
+    np.testing.assert_allclose(res.red_far_red("bench"), cells, rtol=1e-12)
+    lamp = red_far_red_from_buckets(res.grid, res.ledger_spectral["emitted"])
+    assert np.all(np.abs(cells / lamp - 1.0) < 0.01)
     assert res.dli_mol_m2_d("bench", 16.0, per_face=False) == pytest.approx(
         res.ppfd("bench", per_face=False) * 16 * 3600 / 1e6, rel=1e-12)
