@@ -29,13 +29,15 @@ from .spectrum_io import data_lines
 PLANT_PRESETS = Path(__file__).resolve().parent.parent / "presets" / "plant"
 MCCREE_RQE_FILE = PLANT_PRESETS / "mccree1972a_rqe.csv"
 SAGER_PHYTOCHROME_FILE = PLANT_PRESETS / "sager1988_phytochrome.csv"
+MANCINELLI_PHYTOCHROME_FILE = PLANT_PRESETS / "mancinelli1994_phytochrome.csv"
 MCCREE_COLUMNS = {"field": "field_mean", "chamber": "chamber_mean"}
 
 
 
 class ActionSpectrum:
-    """Relative response at wavelengths (nm): ``interpolation`` "pchip" or "linear" between
-    ``knots_nm`` (strictly increasing), zero outside [knots_nm[0], knots_nm[-1]]."""
+    """Relative response at wavelengths (nm): ``interpolation`` "pchip", "spline" (cubic,
+    not-a-knot, negative overshoot cut to 0) or "linear" between ``knots_nm`` (strictly
+    increasing), zero outside [knots_nm[0], knots_nm[-1]]."""
 
     __slots__ = ("name", "source", "knots_nm", "_values", "_interp")
 
@@ -52,8 +54,8 @@ class ActionSpectrum:
             raise InputError(f"action spectrum '{name}': wavelengths must be strictly increasing")
         if np.any(v < 0):
             raise InputError(f"action spectrum '{name}': negative response {v.min():g}")
-        if interpolation not in ("pchip", "linear"):
-            raise InputError(f"interpolation must be 'pchip' or 'linear', got {interpolation!r}")
+        if interpolation not in ("pchip", "spline", "linear"):
+            raise InputError(f"interpolation must be 'pchip', 'spline' or 'linear', got {interpolation!r}")
         self.name, self.source = name, source
         self.knots_nm = w
         self.knots_nm.flags.writeable = False
@@ -63,6 +65,10 @@ class ActionSpectrum:
             # SciPy on first use: enabling the Blender extension must not wait for it
             from scipy.interpolate import PchipInterpolator
             self._interp = PchipInterpolator(w, v, extrapolate=False)
+        elif interpolation == "spline":
+            from scipy.interpolate import CubicSpline
+            spline = CubicSpline(w, v, extrapolate=False)
+            self._interp = lambda x: np.maximum(spline(x), 0.0)
 
     @property
     def range_nm(self):
@@ -127,23 +133,25 @@ def mccree_rqe(growth="field") -> ActionSpectrum:
         raise InputError(f"plant preset file {str(MCCREE_RQE_FILE)!r}, column {col!r}: {exc}") from None
 
 
-def read_phytochrome_csv(path):
+def read_phytochrome_csv(path, interpolation="spline"):
     """Phytochrome photoconversion cross-sections from a ``wavelength_nm,sigma_r,sigma_fr`` CSV:
-    a pair (sigma_R, sigma_FR) of linear :class:`ActionSpectrum`, both in the file's unit."""
+    a pair (sigma_R, sigma_FR) of :class:`ActionSpectrum`, both in the file's unit, interpolated
+    by cubic spline as photobiologyPlants does (Aphalo), whose published PSS values the tests
+    reproduce; ``interpolation="linear"`` moves a far-red PSS by several per cent."""
     t = read_table_csv(path, ("wavelength_nm", "sigma_r", "sigma_fr"))
     try:
-        return (ActionSpectrum(t["wavelength_nm"], t["sigma_r"], name="phytochrome sigma_R", source=str(path)),
-                ActionSpectrum(t["wavelength_nm"], t["sigma_fr"], name="phytochrome sigma_FR", source=str(path)))
+        return (ActionSpectrum(t["wavelength_nm"], t["sigma_r"], interpolation=interpolation,
+                               name="phytochrome sigma_R", source=str(path)),
+                ActionSpectrum(t["wavelength_nm"], t["sigma_fr"], interpolation=interpolation,
+                               name="phytochrome sigma_FR", source=str(path)))
     except InputError as exc:
         raise InputError(f"plant preset file {str(path)!r}: {exc}") from None
 
 
 def default_phytochrome_cross_sections():
-    """The Sager et al. (1988) table if ``presets/plant/sager1988_phytochrome.csv`` exists; it is
-    not shipped, so otherwise an InputError saying to pass a table."""
-    if not SAGER_PHYTOCHROME_FILE.is_file():
-        raise InputError("no phytochrome cross-section table is shipped with GreenFlux (no citable "
-                         "public copy of Sager et al. 1988 was found); pass cross_sections="
-                         "read_phytochrome_csv(path) for a 'wavelength_nm,sigma_r,sigma_fr' file, or "
-                         f"put one at {str(SAGER_PHYTOCHROME_FILE)!r}")
-    return read_phytochrome_csv(SAGER_PHYTOCHROME_FILE)
+    """The Sager et al. (1988) table if a user put ``presets/plant/sager1988_phytochrome.csv``
+    there (it is not shipped: no citable public copy), else the shipped Mancinelli (1994)
+    compilation of type I phytochrome cross-sections."""
+    if SAGER_PHYTOCHROME_FILE.is_file():
+        return read_phytochrome_csv(SAGER_PHYTOCHROME_FILE)
+    return read_phytochrome_csv(MANCINELLI_PHYTOCHROME_FILE)

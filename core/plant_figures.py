@@ -94,11 +94,13 @@ def red_far_red(wavelengths_nm, spectral_irradiance_w_m2_nm, definition="smith19
 
 
 def pss(wavelengths_nm, spectral_irradiance_w_m2_nm, cross_sections=None):
-    """Phytochrome photostationary state Pfr/Ptot (Sager et al. 1988), 300-800 nm.
+    """Phytochrome photostationary state Pfr/Ptot = Σ N σ_R / Σ N (σ_R + σ_FR) over photon
+    flux N (Sager et al. 1988), 300-800 nm.
 
     ``cross_sections``: (sigma_R, sigma_FR) action spectra, e.g. from
-    :func:`core.action_spectra.read_phytochrome_csv`. GreenFlux ships no table; None uses
-    ``presets/plant/sager1988_phytochrome.csv`` if someone put one there, else InputError.
+    :func:`core.action_spectra.read_phytochrome_csv`. None: the shipped Mancinelli (1994) type I
+    phytochrome compilation (presets/plant/mancinelli1994_phytochrome.csv), or a Sager et al.
+    (1988) table if a user put ``presets/plant/sager1988_phytochrome.csv`` there.
     """
     sigma_r, sigma_fr = default_phytochrome_cross_sections() if cross_sections is None else cross_sections
     to_pfr = _figure(wavelengths_nm, spectral_irradiance_w_m2_nm, PHYTOCHROME_BAND_NM, weight=sigma_r)

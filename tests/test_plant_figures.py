@@ -21,6 +21,8 @@ from greenflux.core.spectrum_io import read_spectrum_csv
 HCN = constants.h * constants.c * constants.N_A   # J m mol-1
 REPO = Path(__file__).resolve().parent.parent
 
+DATA = Path(__file__).resolve().parent / "data"
+
 
 def dense_photons(w, e, lo, hi, weight=None, step=0.01):
     """Independent reference: trapezoids every 0.01 nm over [lo, hi] of E * lambda/(hcN_A) * w,
@@ -193,11 +195,46 @@ def test_pss_is_the_cross_section_weighted_photon_ratio(tmp_path):
     assert pb.pss_from_buckets(grid, p, sigma) == pytest.approx(pf.pss(w, e, sigma), rel=1e-4)
 
 
-def test_pss_without_a_table_says_to_pass_one():
-    if action_spectra.SAGER_PHYTOCHROME_FILE.is_file():
-        pytest.skip("a phytochrome table is installed; the no-table error cannot be seen")
-    with pytest.raises(gf.InputError, match="cross_sections"):
-        pf.pss([300.0, 800.0], [1.0, 1.0])
+# Published PSS values for Mancinelli's (1994) cross-sections, computed by photobiologyPlants
+# 0.6.1-1 (P. J. Aphalo; its user guide: cross-sections interpolated by cubic spline, integrals
+# over 300-770 nm of photon irradiance), as collected in shared/reference/README.md.
+def line(nm):
+    return np.array([nm - 1e-3, nm, nm + 1e-3]), np.array([0.0, 1.0, 0.0])
+
+
+@pytest.mark.parametrize("nm, published", [(660.0, 0.869649), (435.0, 0.3859998), (735.0, 0.01749967)])
+def test_pss_of_monochromatic_light_against_photobiologyplants(nm, published):
+    # 660 nm is a knot of the table (exact); 435 and 735 nm depend on the spline between knots
+    assert pf.pss(*line(nm)) == pytest.approx(published, rel=1e-4)
+
+
+def test_pss_of_dichromatic_red_far_red_against_photobiologyplants():
+    """Red (660 nm) and far red (730 nm) lines in a photon ratio R:FR (the usual R:FR
+    approximation of PSS): R:FR 1.15 gives 0.6919699, R:FR 0.01 gives 0.04747996."""
+    sigma_r, sigma_fr = action_spectra.default_phytochrome_cross_sections()
+    for ratio, published in ((1.15, 0.6919699), (0.01, 0.04747996)):
+        n = np.array([ratio, 1.0])  # photons at 660 and 730 nm
+        lines_nm = np.array([660.0, 730.0])
+        value = np.sum(n * sigma_r(lines_nm)) / np.sum(n * (sigma_r(lines_nm) + sigma_fr(lines_nm)))
+        assert value == pytest.approx(published, rel=1e-5)
+        # and pf.pss on a spectrum of those two lines, given in W (E = N h c / λ per line)
+        w = np.concatenate([line(660.0)[0], line(730.0)[0]])
+        e = np.concatenate([line(660.0)[1] * ratio / 660.0, line(730.0)[1] / 730.0])
+        assert pf.pss(w, e) == pytest.approx(published, rel=1e-4)
+
+
+def test_pss_of_sunlight_against_photobiologyplants():
+    """photobiology's simulated midsummer sunlight (sun.spct, Helsinki): Pfr/Ptot 0.68341."""
+    t = action_spectra.read_table_csv(DATA / "sunlight_photobiology_sun_spct.csv",
+                                      ("wavelength_nm", "e_irradiance_w_m2_nm", "q_irradiance_mol_m2_s_nm"))
+    assert pf.pss(t["wavelength_nm"], t["e_irradiance_w_m2_nm"]) == pytest.approx(0.68341, abs=2e-4)
+
+
+def test_a_sager_table_put_in_place_is_preferred(tmp_path, monkeypatch):
+    flat = tmp_path / "sager1988_phytochrome.csv"
+    write_cross_sections(flat, [(300, 3.0, 1.0), (800, 3.0, 1.0)])
+    monkeypatch.setattr(action_spectra, "SAGER_PHYTOCHROME_FILE", flat)
+    assert pf.pss(*line(735.0)) == pytest.approx(0.75, rel=1e-12)
 
 
 # ---- DLI and uniformity --------------------------------------------------------------------------
@@ -277,10 +314,3 @@ def test_astm_g173_global_against_published_daylight_values():
     assert pf.red_far_red(w, e) == pytest.approx(1.15, abs=0.15)
 
 
-def test_pss_of_sunlight_against_sager():
-    # Sager et al. (1988) Trans. ASAE 31:1882-1889: PSS of sunlight about 0.7. Needs their table,
-    # which GreenFlux does not ship (presets/plant/README.md).
-    if not action_spectra.SAGER_PHYTOCHROME_FILE.is_file():
-        pytest.skip("presets/plant/sager1988_phytochrome.csv is not shipped: no citable public copy "
-                    "of the Sager et al. (1988) cross-sections was found")
-    assert pf.pss(*spd(colour.SDS_ILLUMINANTS["D65"])) == pytest.approx(0.7, abs=0.05)
