@@ -33,7 +33,15 @@ def test_sensors_do_not_change_what_objects_absorb(gl, spectral):
         assert np.array_equal(a.absorbed(name, per_face=True), b.absorbed(name, per_face=True))
     assert a.ledger == b.ledger
     assert b.irradiance("bench").shape == (36, b.grid.n_buckets)
-    assert np.all(b.irradiance("bench") > 0.0) and b.features["HAS_SENSORS"] and not a.features["HAS_SENSORS"]
+    assert b.features["HAS_SENSORS"] and not a.features["HAS_SENSORS"]
+    # each cell gets the lamp's direct light, I Ω of its two triangles, and what the walls
+    # (R = 0.6) send back down on top of it
+    v, f, _, cells = sensor_grid(3.0, 3.0, 6, 6, height_m=1.0)
+    omega = np.bincount(cells, triangle_solid_angle_sr(v[f], np.array([0.2, 0.1, 2.5])), minlength=36)
+    direct_w = 100.0 / (4 * np.pi) * omega
+    got_w = b.incident_w("bench").sum(axis=1)
+    assert np.all(got_w > 1.2 * direct_w)  # here 1.8-3.3 times the direct light per cell
+    assert 0.5 * direct_w.sum() < float(np.sum(got_w - direct_w)) < 5.0 * direct_w.sum()  # 1.3 × here
 
 
 def test_grid_cells_match_point_lamp_irradiance(gl):
