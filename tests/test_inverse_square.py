@@ -39,7 +39,8 @@ def check_faces(absorbed, stderr, truth, batches=BATCHES):
     worst = int(np.argmax(np.abs(z)))
     assert abs(z[worst]) < max_abs_z_bound(n, batches, 0.002), f"face {worst}: z = {z[worst]:.2f}"
     lo, hi = chi2_bounds(n, batches, 0.002)
-    assert lo < chi2_statistic(absorbed, stderr, truth) < hi
+    chi2 = chi2_statistic(absorbed, stderr, truth)
+    assert lo < chi2 < hi, f"chi-square {chi2:.1f} outside ({lo:.1f}, {hi:.1f})"
 
 
 def test_point_lamp_over_black_plane(gl):

@@ -36,7 +36,7 @@ def main(argv=None) -> int:
             check_faces(got, err, truth)
             verdict = "pass"
         except AssertionError as exc:
-            verdict, failed = f"FAIL ({str(exc).splitlines()[0]})", failed + 1
+            verdict, failed = f"FAIL ({(str(exc).splitlines() or ['?'])[0]})", failed + 1
         print(f"seed {seed}: chi-square {np.sum(z * z):6.1f} over {len(z)} faces, max |z| {np.abs(z).max():.2f}, "
               f"|z| < 2: {np.mean(np.abs(z) < 2):.3f}  {verdict}", flush=True)
     print(f"{failed} of {args.end - args.first} seeds failed")
