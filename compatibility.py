@@ -11,9 +11,9 @@ from __future__ import annotations
 import importlib.util
 import sys
 
-# Python of each supported Blender series -> (first Blender, first Blender no longer covered).
+# Python of the supported Blender series -> (first series, last series), both tested.
 # Blender 4.2-5.0 run Python 3.11 with numpy 1.26; Blender 5.1-5.2 run Python 3.13 with numpy 2.x.
-BLENDER_PYTHONS = {"3.11": ((4, 2, 0), (5, 1, 0)), "3.13": ((5, 1, 0), (5, 3, 0))}
+BLENDER_PYTHONS = {"3.11": ((4, 2), (5, 0)), "3.13": ((5, 1), (5, 2))}
 # The numpy Blender ships with each Python (the PyPI bpy module's own requirement): the resolver
 # must choose wheels that work with it, and none is bundled.
 BLENDER_NUMPY = {"3.11": "numpy>=1.26,<2", "3.13": "numpy>=2.2,<3"}
@@ -28,7 +28,7 @@ def _version_text(version) -> str:
     return ".".join(str(v) for v in version)
 
 
-def blender_platform(platform: str | None = None, machine: str | None = None) -> str | None:
+def blender_platform(platform: str | None = None, machine: str | None = None) -> str:
     """This machine as a manifest platform name (``linux-x64``, ``windows-x64``, ``macos-arm64``...)."""
     import platform as _platform
     platform = platform or sys.platform
@@ -39,10 +39,18 @@ def blender_platform(platform: str | None = None, machine: str | None = None) ->
     return f"{system}-{arch}"
 
 
+def manifest_version_range() -> tuple[str, str]:
+    """The manifest's ``blender_version_min`` and ``blender_version_max`` (the first Blender not
+    supported, as the manifest's maximum is exclusive)."""
+    first = min(lo for lo, _ in BLENDER_PYTHONS.values())
+    last = max(hi for _, hi in BLENDER_PYTHONS.values())
+    return f"{first[0]}.{first[1]}.0", f"{last[0]}.{last[1] + 1}.0"
+
+
 def supported_text() -> str:
     """One line naming what the extension supports."""
-    series = ", ".join(f"Blender {_version_text(lo)[:-2]}-{_version_text((hi[0], hi[1] - 1, 0) if hi[1] else hi)[:-2]}"
-                       f" (Python {py})" for py, (lo, hi) in BLENDER_PYTHONS.items())
+    series = ", ".join(f"Blender {lo[0]}.{lo[1]}-{hi[0]}.{hi[1]} (Python {python})"
+                       for python, (lo, hi) in BLENDER_PYTHONS.items())
     return f"GreenFlux supports {series} on {' and '.join(PLATFORMS)}"
 
 

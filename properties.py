@@ -128,7 +128,7 @@ class GreenFluxSceneSettings(bpy.types.PropertyGroup):
                                       description="Fraction of a photon's initial power")
     seed: IntProperty(name="Seed", default=1, min=0)
     stratified: BoolProperty(name="Stratified Emission", default=True,
-                             description="Emit from a randomly shifted Sobol' sequence: unbiased, less noise in direct light")
+                             description="Emit from a Sobol' sequence Owen-scrambled per batch: unbiased, less noise in direct light")
     batches: IntProperty(name="Batches", default=16, min=2, max=4096,
                          description="Independent batches the standard errors are estimated from")
     wavelength_min_nm: FloatProperty(name="From", default=300.0, min=1.0, max=5000.0, unit="NONE",

@@ -69,8 +69,8 @@ class TraceSettings:
         largest relative error of the PPFD of the sensor cells that get at least 1e-3 of the
         brightest cell's), or a tuple of object names (the largest of their relative errors).
     min_batches: batches before the first stopping check (``batches``, at least 16).
-    stratified: emission directions (or places on area lamps and the sun) from a randomly shifted
-        Sobol' (0,2)-sequence per batch instead of independent random numbers: unbiased, and lower
+    stratified: emission directions (or places on area lamps and the sun) from a Sobol' (0,2)-sequence
+        Owen-scrambled anew per batch instead of independent random numbers: unbiased, and lower
         variance where direct light matters (see the README's measurement).
     """
 

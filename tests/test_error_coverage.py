@@ -8,8 +8,8 @@ is Student-t with batches - 1 degrees of freedom when the errors are honest, so 
 |z| < 2 must be P(|t_15| < 2) = 0.936 and the mean z² must be 15/13.
 
 The seed is the independent unit. Faces of one seed are not independent under stratified
-emission: every face shares each batch's random digital shift of the Sobol' points, so their
-errors may be correlated. So each seed gives one fraction and one mean z², and their averages
+emission: every face shares each batch's scrambling of the Sobol' points, so their errors may
+be correlated. So each seed gives one fraction and one mean z², and their averages
 over the seeds are held to the expected values within 4 standard errors of that average (the
 standard error from the seeds' own scatter); and the scatter of Σ z² over the seeds must be that
 of independent figures. With the random digital shift used before (shaders/rng.glsl), the faces'
@@ -153,12 +153,9 @@ def seed_figures(res, truths):
     known = np.isfinite(face_truth)
     got, err = res.total("plane", per_face=True), res.total_stderr("plane", per_face=True)
     out["face"] = ((got - face_truth) / err)[known]
-    if known.all():
-        total, total_err = res.total("plane"), res.total_stderr("plane")
-        if truths.get("beam_covers_plane"):
-            pass  # no random figure to cover: the beam lands (nearly) wholly on the plane
-        else:
-            out["object"] = np.array([(total - face_truth.sum()) / total_err])
+    # (a sun's beam lands (nearly) wholly on the plane: its total is no random figure to cover)
+    if known.all() and not truths.get("beam_covers_plane"):
+        out["object"] = np.array([(res.total("plane") - face_truth.sum()) / res.total_stderr("plane")])
     if "sensor" in truths:
         # PPFD per cell and its own error. The light is the lamp's alone (black plane), so PPFD per
         # W of irradiance is one constant of the spectrum: the truth in W scales to PPFD with it.

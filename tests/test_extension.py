@@ -58,10 +58,8 @@ def test_manifest_states_what_compatibility_declares():
     compatibility = build_extension.compatibility
     assert manifest["platforms"] == list(compatibility.PLATFORMS)
     assert not any(p.startswith("macos") for p in manifest["platforms"])  # no compute shaders there
-    ranges = list(compatibility.BLENDER_PYTHONS.values())
-    version = lambda text: tuple(map(int, text.split(".")))  # noqa: E731
-    assert version(manifest["blender_version_min"]) == min(lo for lo, _ in ranges) == (4, 2, 0)
-    assert version(manifest["blender_version_max"]) == max(hi for _, hi in ranges)
+    assert (manifest["blender_version_min"], manifest["blender_version_max"]) == \
+        compatibility.manifest_version_range() == ("4.2.0", "5.3.0")
     assert manifest["wheels"] == []  # written into each zip's copy only
 
 

@@ -191,10 +191,10 @@ def _values(facts, name):
 
 def test_the_tested_blenders_span_the_supported_range():
     """The first and the last Blender series of each supported Python are the ones run below."""
-    for python, (first, end) in compatibility.BLENDER_PYTHONS.items():
+    for python, (first, last) in compatibility.BLENDER_PYTHONS.items():
         series = sorted((tuple(map(int, s.split("."))) for s, (py, _) in blender_python_tool.BLENDERS.items()
                          if py == python))
-        assert series[0] == first[:2] and series[-1] == (end[0], end[1] - 1), (python, series)
+        assert (series[0], series[-1]) == (first, last), (python, series)
 
 
 @pytest.mark.parametrize("series", sorted(blender_python_tool.BLENDERS))

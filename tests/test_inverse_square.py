@@ -11,7 +11,6 @@ over many seeds.
 
 import numpy as np
 import pytest
-from scipy import stats
 
 import greenflux as gf
 from greenflux.core.geometry import triangle_midpoint_rule, triangle_solid_angle_sr
