@@ -136,68 +136,116 @@ def measured(exp) -> list[tuple[str, str, bool]]:
     return [(o.name, o.object_name, bool(o.is_instance)) for o in exp.objects if o.measure != "NONE"]
 
 
-def trace_current(scene, out_dir, save=False, progress=True, source=None):
-    """Export ``scene`` (of the open file), trace it with its ``scene.greenflux`` settings and
-    write the reports into ``out_dir``; with ``save`` also the results into the .blend, saved.
+STAGES = ("start-up", "tracing", "writing reports", "saving the .blend")
+on_stage = None  # called as on_stage(stage, batches_done) on entering each stage and after each batch
+stage_now = None  # the stage the last run entered (for the interrupt message)
 
-    Returns ``(result, exp, report_paths)``. Bad input raises BatchInputError before anything is
-    written; KeyboardInterrupt during the trace writes partial reports (never the .blend) and is
-    re-raised.
-    """
+
+def _entered(stage: str, batches_done: int = 0):
+    global stage_now
+    stage_now = stage
+    if on_stage is not None:
+        on_stage(stage, batches_done)
+
+
+class PreparedTrace:
+    """An exported scene and its trace job, ready to run (prepare_trace)."""
+
+    def __init__(self, scene, exp, job, settings, out_dir, save, source):
+        self.scene, self.exp, self.job, self.settings = scene, exp, job, settings
+        self.out_dir, self.save, self.source = out_dir, save, source
+        self.objects = measured(exp)
+
+
+def prepare_trace(scene, out_dir, save=False, source=None) -> PreparedTrace:
+    """Check the output folder and the save target, export ``scene`` (of the open file) and make
+    its trace job from ``scene.greenflux``; bad input raises BatchInputError, nothing written.
+    Call it with interrupts held (core.interrupts): the export runs Blender's callbacks."""
     import bpy
 
-    from .bridge.charts import store_results
     from .bridge.components import trace_job
     from .bridge.export import ExportError, export_scene, settings_from_props
-    from .bridge.results import light_summary
     from .core.errors import InputError
-    from .core.report_files import write_reports
     from .core.settings import TraceSettings
 
     out_dir = Path(out_dir)
     _check_writable_dir(out_dir)
-    if save and not (bpy.data.filepath and os.access(bpy.data.filepath, os.W_OK)):
-        raise BatchInputError(f"--save: {bpy.data.filepath or 'the unsaved file'!r} is not writable")
+    if save and not (bpy.data.filepath and os.access(bpy.data.filepath, os.W_OK)
+                     and os.access(Path(bpy.data.filepath).parent, os.W_OK)):
+        raise BatchInputError(f"--save: {bpy.data.filepath or 'the unsaved file'!r} is not writable "
+                              f"(the file and its folder must be)")
     try:
-        settings = TraceSettings.make(**settings_from_props(scene.greenflux))
+        options = settings_from_props(scene.greenflux)
+        settings = TraceSettings.make(**options)
         exp = export_scene(bpy.context.evaluated_depsgraph_get(), scene)
+        job = trace_job(exp.scene, options, exp.components)
     except (ExportError, InputError) as e:
         raise BatchInputError(str(e)) from None
+    return PreparedTrace(scene, exp, job, settings, out_dir, save, source)
+
+
+def finish_trace(run: PreparedTrace, progress=True):
+    """Trace a prepared job, write the reports and, with ``save``, the results into the .blend,
+    saved through a verified copy (bridge.blend_save). Returns ``(result, exp, report_paths)``.
+
+    KeyboardInterrupt during the trace writes the partial reports (marked incomplete,
+    core.file_set; never the .blend) and is re-raised; one while the reports or the .blend are
+    being replaced is acted on once they are whole."""
+    from .bridge.blend_save import save_blend_verified
+    from .bridge.charts import store_results
+    from .bridge.results import light_summary
+    from .core.interrupts import held_interrupts
+    from .core.report_files import write_reports
+
+    exp, job = run.exp, run.job
     for warning in exp.warnings:
         print(f"greenflux: warning: {warning}", file=sys.stderr)
-    objects = measured(exp)
-    extra = {"source": {"blend_file": source, "scene": scene.name}, "warnings": list(exp.warnings)}
-    target = settings.target_error
-    progressive = settings.progressive
-    try:
-        job = trace_job(exp.scene, settings_from_props(scene.greenflux), exp.components)
-    except InputError as e:
-        raise BatchInputError(str(e)) from None
+    extra = {"source": {"blend_file": run.source, "scene": run.scene.name}, "warnings": list(exp.warnings)}
+
+    def reports(result):
+        _entered("writing reports")
+        return write_reports(run.out_dir, result, run.objects,
+                             extra={**extra, **run_figures(result), **light_summary(exp, result)})
+
     bar = ProgressBar(enabled=progress)
     with job:
+        _entered("tracing")
         try:
             while not job.done:
                 job.run_batch()
-                bar.update(job.progress, job.relative_error(), job.trace_s, force=job.done, target_error=target,
-                           eta_s=job.estimated_seconds_left() if progressive else None)
+                bar.update(job.progress, job.relative_error(), job.trace_s, force=job.done,
+                           target_error=run.settings.target_error,
+                           eta_s=job.estimated_seconds_left() if run.settings.progressive else None)
+                _entered("tracing", job.batches_done)
         except KeyboardInterrupt:
             bar.close()
             if job.batches_done >= 2:
-                partial = job.result(partial=True)
-                paths = write_reports(out_dir, partial, objects,
-                                      extra={**extra, **run_figures(partial), **light_summary(exp, partial)})
+                paths = reports(job.result(partial=True))
                 print(f"greenflux: interrupted; partial results ({job.photons_done} photons) in "
-                      f"{paths['json'].parent}", file=sys.stderr)
+                      f"{paths['json'].parent}, marked incomplete", file=sys.stderr)
             raise
         bar.close()
         result = job.result()
-    paths = write_reports(out_dir, result, objects, extra={**extra, **run_figures(result), **light_summary(exp, result)})
-    if save:
-        stored = store_results(scene, exp, result)
-        for warning in stored.get("warnings", [])[len(exp.warnings):]:  # those of writing back
-            print(f"greenflux: warning: {warning}", file=sys.stderr)
-        bpy.ops.wm.save_mainfile()
+    paths = reports(result)
+    if run.save:
+        with held_interrupts():
+            _entered("saving the .blend")
+            stored = store_results(run.scene, exp, result)
+            for warning in stored.get("warnings", [])[len(exp.warnings):]:  # those of writing back
+                print(f"greenflux: warning: {warning}", file=sys.stderr)
+            try:
+                save_blend_verified()
+            except OSError as e:
+                raise OSError(f"{e}; the reports in {run.out_dir} are complete") from None
     return result, exp, paths
+
+
+def trace_current(scene, out_dir, save=False, progress=True, source=None):
+    """prepare_trace (interrupts held) then finish_trace: returns ``(result, exp, report_paths)``."""
+    from .core.interrupts import held_interrupts
+    with held_interrupts():
+        run = prepare_trace(scene, out_dir, save=save, source=source)
+    return finish_trace(run, progress=progress)
 
 
 def run_figures(result) -> dict:
@@ -239,27 +287,41 @@ def run(path, photons=None, seed=None, out=None, save=False, progress=True, targ
         time_limit=None) -> int:
     """The ``run`` command; returns the exit code. Errors are one line on stderr. ``target_error``
     (a fraction, e.g. 0.01) and ``time_limit`` (s) override the scene's; ``photons`` is then the
-    upper bound."""
+    upper bound. Ctrl-C or SIGTERM during start-up (``import bpy``, registering, opening the file,
+    the export) is held until it is safe and ends the run with 130 and nothing written."""
+    from .core.interrupts import held_interrupts
+
     path = Path(path)
     out = Path(out) if out is not None else path.with_name(f"{path.stem}-greenflux")
     registered = False
     try:
-        if path.suffix.lower() != ".blend" or not path.is_file():
-            raise BatchInputError(f"{str(path)!r}: " + ("no such file" if not path.exists() else "not a .blend file"))
-        import bpy
-        registered = _ensure_registered()
-        open_blend(path)
-        scene = bpy.context.scene
-        for name, value in (("photons", photons), ("seed", seed)):
-            if value is not None:
-                _override(scene.greenflux, name, value)
-        _override_accuracy(scene.greenflux, target_error, time_limit)
-        photoperiod_h = float(scene.greenflux.photoperiod_h)
-        result, exp, paths = trace_current(scene, out, save=save, progress=progress, source=str(path))
+        with held_interrupts() as pending:
+            _entered("start-up")
+            if path.suffix.lower() != ".blend" or not path.is_file():
+                raise BatchInputError(f"{str(path)!r}: " + ("no such file" if not path.exists() else "not a .blend file"))
+            import bpy
+            pending.check()
+            registered = _ensure_registered()
+            pending.check()
+            open_blend(path)
+            pending.check()
+            scene = bpy.context.scene
+            for name, value in (("photons", photons), ("seed", seed)):
+                if value is not None:
+                    _override(scene.greenflux, name, value)
+            _override_accuracy(scene.greenflux, target_error, time_limit)
+            photoperiod_h = float(scene.greenflux.photoperiod_h)
+            prepared = prepare_trace(scene, out, save=save, source=str(path))
+            pending.check()
+        result, exp, paths = finish_trace(prepared, progress=progress)
     except BatchInputError as e:
         print(f"greenflux run: {e}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
+        print(f"greenflux run: interrupted during {stage_now}" + {
+            "start-up": "; nothing written", "tracing": "; the .blend is unchanged",
+            "writing reports": "; the reports are whole (or the previous ones), the .blend is unchanged",
+            "saving the .blend": "; the .blend was saved whole"}.get(stage_now, ""), file=sys.stderr)
         return EXIT_INTERRUPTED
     except Exception as e:  # no GL context, a full disk, a tally overflow: one line, not a traceback
         from .core.errors import GLContextError

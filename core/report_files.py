@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .file_set import file_set
 from .par import par_photon_flux_umol_s
 
 JSON_NAME, CSV_NAME = "results.json", "results.csv"
@@ -175,17 +176,22 @@ def write_chart(path, result, name: str, object_name: str | None = None) -> Path
 
 def write_reports(out_dir, result, objects, charts: bool = True, extra: dict | None = None) -> dict:
     """Write ``results.json``, ``results.csv`` and (``charts``) one ``<object>.png`` per object
-    into ``out_dir`` (created if needed); ``extra`` adds top-level JSON entries (source file,
-    warnings). Returns ``{"json": path, "csv": path, "charts": {name: path}}``."""
+    into ``out_dir`` (created if needed) as one set (core.file_set: a failure or an interrupt leaves
+    the previous set; partial results are committed with ``INCOMPLETE.txt`` saying so); ``extra``
+    adds top-level JSON entries (source file, warnings). Returns ``{"json": path, "csv": path,
+    "charts": {name: path}}``, the paths in ``out_dir``."""
     objects = list(objects)
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
     content = {**results_dict(result, objects), **(extra or {})}
     files = chart_file_names(name for name, _, _ in objects) if charts else {}
     for name, entry in content["objects"].items():
         entry["chart"] = files.get(name)
-    paths = {"json": write_json(out / JSON_NAME, content), "csv": write_csv(out / CSV_NAME, result, objects),
-             "charts": {}}
-    for name, object_name, _ in objects if charts else ():
-        paths["charts"][name] = write_chart(out / files[name], result, name, object_name)
-    return paths
+    incomplete = (f"Partial results: the trace was interrupted after {result.photons} photons; the figures "
+                  f"and their error bars are those of the photons traced.") if result.partial else None
+    with file_set(out, incomplete=incomplete) as stage:
+        write_json(stage / JSON_NAME, content)
+        write_csv(stage / CSV_NAME, result, objects)
+        for name, object_name, _ in objects if charts else ():
+            write_chart(stage / files[name], result, name, object_name)
+    return {"json": out / JSON_NAME, "csv": out / CSV_NAME,
+            "charts": {name: out / files[name] for name, _, _ in objects} if charts else {}}
