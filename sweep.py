@@ -1,6 +1,7 @@
 """``python -m greenflux sweep SWEEP.toml --out DIR``: every case of a sweep file traced, one table.
 
-Each case (core/sweep_file.py) is built by the sweep's scene builder and traced with its [trace]
+Each case (core/sweep_file.py) is built by the sweep's scene builder (a registered one,
+core/scene_registry.py; the parsed sweep carries it to Dask workers) and traced with its [trace]
 settings, here one after another, or as one Dask task per case on a cluster (``--address`` of a
 scheduler, or ``--workers N`` for a LocalCluster of N processes; gpu/distributed.py). A case that
 the builder or the tracer refuses (InputError: a night-time date, an unknown preset) gets a row
@@ -12,7 +13,6 @@ Exit codes: 0 done; 1 a case failed or no usable GL context; 2 a bad sweep file,
 
 from __future__ import annotations
 
-import inspect
 import sys
 import time
 
@@ -41,13 +41,9 @@ def run_case(sweep: Sweep, case: SweepCase) -> dict:
 
 
 def check_builder(sweep: Sweep):
-    """InputError unless the builder takes the [scene] and [axes] keywords (checked before tracing)."""
-    builder = sweep.load_builder()
-    try:
-        inspect.signature(builder).bind(**sweep.builder_kwargs(sweep.cases()[0]))
-    except TypeError as exc:
-        raise InputError(f"{sweep.source}: the scene builder {sweep.builder} does not take the [scene] and "
-                         f"[axes] keywords: {exc}") from None
+    """InputError unless the sweep names a registered builder that takes its [scene] and [axes]
+    keywords (checked before tracing; read_sweep checks it too, a Sweep made in Python may not)."""
+    sweep.check_builder()
 
 
 def run_sweep(sweep: Sweep, out_dir, *, client=None, address=None, workers=0, log=None):

@@ -1,9 +1,9 @@
 """Sweep files: a base scene builder, the axes to vary, and trace settings, as TOML.
 
     [sweep]
-    name = "Supplementary light in winter"                  # optional: the tables' title
-    scene = "greenflux.scenes.sweep_cases:greenhouse_case"  # module:function returning a gf.Scene
-    plants = "Plant *"                                      # optional: objects summed as "plants"
+    name = "Supplementary light in winter"  # optional: the tables' title
+    scene = "greenhouse_case"               # a registered scene builder (core/scene_registry.py)
+    plants = "Plant *"                      # optional: objects summed as "plants"
 
     [scene]                  # keyword arguments of the builder, the same in every case
     lamp = "led_red_blue_toplight"
@@ -18,18 +18,28 @@
     seed = 1                 # the same seed in every case: common random numbers across cases
 
 Cases run in the axes' order, the first axis varying slowest. Errors name the file and the field.
+
+``scene`` names a builder of the registry (the project's own, ones registered from Python with
+``register_scene``, ones installed packages declare as ``greenflux.scenes`` entry points), never a
+module: a sweep file cannot make GreenFlux import or call anything else. The old spelling
+"greenflux.scenes.sweep_cases:greenhouse_case" is read as the registered builder it names. The
+[scene] and [axes] keys must be keywords the builder takes. The parsed Sweep carries the builder
+itself, so Dask workers call the client's builder (pickled by reference: its module must be
+importable on the workers, e.g. an installed package; one defined in a script travels by value).
 """
 
 from __future__ import annotations
 
 import datetime as _dt
-import importlib
+import inspect
 import itertools
 import tomllib
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from .errors import InputError
+from .scene_registry import scene_builder, scene_name
 from .settings import TraceSettings
 
 SECTIONS = ("sweep", "scene", "axes", "trace")
@@ -49,7 +59,8 @@ class SweepCase:
 
 @dataclass(frozen=True)
 class Sweep:
-    """A parsed sweep file (module docstring). ``source`` names it in messages."""
+    """A parsed sweep file (module docstring). ``source`` names it in messages; ``builder`` is
+    the registered name of the scene builder and ``build`` (when given) the builder itself."""
 
     builder: str
     axes: dict
@@ -58,6 +69,7 @@ class Sweep:
     name: str = "sweep"
     plants: str = DEFAULT_PLANTS
     source: str = "<sweep>"
+    build: Callable | None = field(default=None, compare=False, repr=False)
 
     def cases(self) -> list[SweepCase]:
         """Every combination of the axes' values, the first axis varying slowest."""
@@ -69,20 +81,14 @@ class Sweep:
         return {**self.scene, **case.values}
 
     def load_builder(self):
-        """The builder function named by ``scene = "module:function"``."""
-        return load_builder(self.builder, f"{self.source}: [sweep] scene")
+        """The scene builder: ``build``, else the registry's ``builder`` (core/scene_registry.py)."""
+        if self.build is not None:
+            return self.build
+        return scene_builder(self.builder, f"sweep file {self.source!r}: [sweep] scene")
 
-
-def load_builder(path: str, where: str = "scene builder"):
-    module_name, _, function = path.partition(":")
-    try:
-        module = importlib.import_module(module_name)
-    except ImportError as exc:
-        raise InputError(f"{where}: cannot import module {module_name!r} ({exc})") from None
-    builder = getattr(module, function, None)
-    if not callable(builder):
-        raise InputError(f"{where}: module {module_name!r} has no function {function!r}")
-    return builder
+    def check_builder(self):
+        """InputError naming the field unless the builder takes the [scene] and [axes] keywords."""
+        check_keywords(self.load_builder(), self.builder, self.scene, self.axes, f"sweep file {self.source!r}")
 
 
 def read_sweep(path) -> Sweep:
@@ -95,6 +101,10 @@ def read_sweep(path) -> Sweep:
         raise InputError(f"sweep file {str(path)!r}: cannot read it ({exc.strerror})") from None
     except tomllib.TOMLDecodeError as exc:
         raise InputError(f"sweep file {str(path)!r}: not valid TOML ({exc})") from None
+    except UnicodeDecodeError as exc:  # tomllib decodes the bytes itself and lets this through
+        raise InputError(f"sweep file {str(path)!r}: not UTF-8 text (byte {exc.start})") from None
+    except RecursionError:  # tomllib parses nested arrays and inline tables recursively
+        raise InputError(f"sweep file {str(path)!r}: arrays or tables nested too deeply") from None
     return parse_sweep(doc, source=str(path))
 
 
@@ -107,10 +117,7 @@ def parse_sweep(doc: dict, source: str = "<sweep>") -> Sweep:
             raise InputError(f"{where}: [{section}] must be a table")
     head = doc.get("sweep", {})
     _known(head, SWEEP_KEYS, f"{where}, [sweep]", "key")
-    builder = head.get("scene")
-    if not isinstance(builder, str) or builder.count(":") != 1 or not all(builder.split(":")):
-        raise InputError(f"{where}: [sweep] scene must name the scene builder as \"module:function\", "
-                         f"e.g. \"greenflux.scenes.sweep_cases:greenhouse_case\"; got {builder!r}")
+    builder = scene_name(head.get("scene"), f"{where}: [sweep] scene")  # registered names only: no import
     for key in ("name", "plants"):
         if key in head and not (isinstance(head[key], str) and head[key]):
             raise InputError(f"{where}: [sweep] {key} must be a non-empty string, got {head[key]!r}")
@@ -126,12 +133,38 @@ def parse_sweep(doc: dict, source: str = "<sweep>") -> Sweep:
     both = sorted(set(scene) & set(axes))
     if both:
         raise InputError(f"{where}: {both[0]!r} is both fixed in [scene] and varied in [axes]")
+    build = scene_builder(builder, f"{where}: [sweep] scene")
+    check_keywords(build, builder, scene, axes, where)
     trace = doc.get("trace", {})
     _known(trace, TRACE_KEYS, f"{where}, [trace]", "setting")
     trace = {k: tuple(v) if isinstance(v, list) else v for k, v in trace.items()}  # wavelengths, target
     check_trace(trace, f"{where}, [trace]")
     return Sweep(builder, dict(axes), dict(scene), trace, head.get("name", Path(source).stem),
-                 head.get("plants", DEFAULT_PLANTS), source)
+                 head.get("plants", DEFAULT_PLANTS), source, build)
+
+
+def check_keywords(builder, name: str, scene: dict, axes: dict, where: str):
+    """InputError naming the field unless ``builder`` (registered as ``name``) takes every
+    [scene] and [axes] key as a keyword and gets every argument it has no default for."""
+    try:
+        params = list(inspect.signature(builder).parameters.values())
+    except (TypeError, ValueError):  # no signature to read (some C functions): the call will tell
+        return
+    keywords = [p.name for p in params if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)]
+    if not any(p.kind is p.VAR_KEYWORD for p in params):
+        for section, table in (("scene", scene), ("axes", axes)):
+            for key in table:
+                if key not in keywords:
+                    raise InputError(f"{where}: [{section}] {key}: the scene builder {name!r} takes no keyword "
+                                     f"{key!r} (it takes: {', '.join(keywords) or 'none'})")
+    for p in params:
+        if p.default is not p.empty or p.kind in (p.VAR_POSITIONAL, p.VAR_KEYWORD):
+            continue
+        if p.kind is p.POSITIONAL_ONLY:
+            raise InputError(f"{where}: the scene builder {name!r} needs {p.name!r} by position, which a sweep "
+                             "cannot give (a builder takes keywords)")
+        if p.name not in scene and p.name not in axes:
+            raise InputError(f"{where}: the scene builder {name!r} needs {p.name!r}: set it in [scene] or [axes]")
 
 
 def check_trace(options: dict, where: str) -> TraceSettings:

@@ -197,8 +197,9 @@ def test_sweep_file_errors_name_the_field(tmp_path):
         parse_sweep({**doc, "trace": {"photons": -5}})
     with pytest.raises(InputError, match="unknown setting 'photon'"):
         parse_sweep({**doc, "trace": {"photon": 5}})
-    with pytest.raises(InputError, match="module:function"):
-        parse_sweep({**doc, "sweep": {"scene": "greenhouse_case"}})
+    with pytest.raises(InputError, match=r"\[sweep\] scene: .shutil:rmtree. is not a registered scene builder "
+                                         r"\(known: greenhouse_case"):
+        parse_sweep({**doc, "sweep": {"scene": "shutil:rmtree"}})
     with pytest.raises(InputError, match="both fixed"):
         parse_sweep({**doc, "scene": {"crop": "rose"}})
     with pytest.raises(InputError, match="non-empty list"):
