@@ -15,6 +15,7 @@ import fnmatch
 import math
 from pathlib import Path
 
+from .file_set import file_set
 from .sweep_file import Sweep, value_text
 
 SENSOR_FIGURES = ("ppfd_umol_m2_s", "ppfd_stderr_umol_m2_s", "uniformity_min_avg", "ypf_umol_m2_s", "r_fr")
@@ -57,19 +58,18 @@ def table_columns(sweep: Sweep, rows: list[dict]) -> list[str]:
 def write_tables(sweep: Sweep, rows: list[dict], out_dir) -> tuple[Path, Path]:
     """``results.csv`` and ``results.md`` in ``out_dir`` (made if missing); ``rows`` hold
     "case" (1-based), the axes' values and :func:`case_figures`, "time_s" and, for a failed
-    case, "error" with its message."""
+    case, "error" with its message. Both are replaced as one set (core.file_set)."""
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
     rows = sorted(rows, key=lambda r: r["case"])
     columns = table_columns(sweep, rows)
-    csv_path, md_path = out / "results.csv", out / "results.md"
-    with open(csv_path, "w", newline="", encoding="utf-8") as f:
-        writer = csv.writer(f)
-        writer.writerow(columns)
-        for row in rows:
-            writer.writerow([_csv_cell(row.get(c)) for c in columns])
-    md_path.write_text(markdown_table(sweep, rows, columns), encoding="utf-8")
-    return csv_path, md_path
+    with file_set(out) as stage:
+        with open(stage / "results.csv", "w", newline="", encoding="utf-8") as f:
+            writer = csv.writer(f)
+            writer.writerow(columns)
+            for row in rows:
+                writer.writerow([_csv_cell(row.get(c)) for c in columns])
+        (stage / "results.md").write_text(markdown_table(sweep, rows, columns), encoding="utf-8")
+    return out / "results.csv", out / "results.md"
 
 
 def markdown_table(sweep: Sweep, rows: list[dict], columns: list[str]) -> str:
