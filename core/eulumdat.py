@@ -20,6 +20,9 @@ the first lamp set (the set the intensities were measured with; further sets are
 kept in ``lamp_sets``). A negative number of lamps marks absolute photometry: Φ1 is then the
 luminaire's own flux and ``stated_lamp_flux_lm`` is None. ``stated_luminaire_flux_lm`` = Φ1 ×
 LORL / 100, which a consistent file's zonal flux reproduces. Sizes in mm become metres.
+
+A file above :data:`.ies.MAX_PHOTOMETRIC_FILE_BYTES` is refused before it is read; the file name
+field is kept as text and never opened.
 """
 
 from __future__ import annotations
@@ -30,7 +33,8 @@ from pathlib import Path
 import numpy as np
 
 from .errors import InputError
-from .photometry import LampSet, MeasuredGrid, Photometry, PhotometryFileError, expand_c, pad_gamma, read_source
+from .ies import read_photometric_source
+from .photometry import LampSet, MeasuredGrid, Photometry, PhotometryFileError, expand_c, pad_gamma
 
 _NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
 
@@ -107,7 +111,7 @@ def read_eulumdat(path_or_text, *, name=None) -> Photometry:
 
     Any malformed content raises :class:`PhotometryFileError` naming the file, the line, what was
     expected and what was found; nothing is returned half-read."""
-    label, text, folder = read_source(path_or_text, "EULUMDAT")
+    label, text, folder = read_photometric_source(path_or_text, "EULUMDAT")
     f = _Lines(label, text)
     company = f.text("the company identification")
     ityp = f.integer("type indicator Ityp", lambda x: 0 <= x <= 3, "0, 1, 2 or 3")

@@ -3,7 +3,8 @@
 Layout (ANSI/IESNA LM-63-2002 and ANSI/IES LM-63-2019): an optional version line
 (``IESNA91``, ``IESNA:LM-63-1995``, ``IESNA:LM-63-2002``, ``IES:LM-63-2019``; none for 1986),
 label lines (``[KEYWORD] text``, ``[MORE]`` continuing the previous keyword; free text in 1986
-files, kept under ``LABEL``), a ``TILT=`` line (NONE, INCLUDE or a file next to the .ies), then
+files, kept under ``LABEL``), a ``TILT=`` line (NONE, INCLUDE or a file in the .ies file's folder or
+below it; any other file, by ``..``, an absolute path or a symlink, is refused unread), then
 numbers separated by blanks, commas or line breaks: the tilt records if INCLUDE, ten numbers
 (lamps, lumens per lamp, candela multiplier, vertical and horizontal angle counts, photometric
 type, units, width, length, height), three (ballast factor, a field that is the ballast-lamp
@@ -24,6 +25,9 @@ interpolation in (H, V) at each node's direction, zero outside the measured rang
 in the luminaire frame: H = V = 0 is nadir (−z), H = 0, V = 90 is +x (photometric horizontal, as
 for type C) and H increases clockwise seen from above (LM-63 definitions), so direction(H, V) =
 (cos H sin V, −sin H, −cos H cos V). Type A files are refused.
+
+Files (and texts) above :data:`MAX_PHOTOMETRIC_FILE_BYTES` are refused before they are read; the
+EULUMDAT reader shares the limit.
 """
 
 from __future__ import annotations
@@ -40,10 +44,13 @@ from .photometry import (EDGE_STEP_DEG, LampSet, MeasuredGrid, Photometry, Photo
                          c_symmetry, direction, expand_c, is_file, pad_gamma, read_source)
 
 FOOT_M = 0.3048  # international foot, exact
+MAX_PHOTOMETRIC_FILE_BYTES = 16 * 2 ** 20  # real IES and EULUMDAT files are below a few MB
 _VERSION_LINES = {"IESNA91": 1991, "IESNA:LM-63-1991": 1991, "IESNA:LM-63-1995": 1995,
                   "IESNA:LM-63-2002": 2002, "IES:LM-63-2019": 2019}
 _SPLIT = re.compile(r"[,\s]+")
 _NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
+_TILT_LINE = re.compile(r"\s*TILT\s*=\s*(.*?)\s*$", re.I)
+_KEYWORD_LINE = re.compile(r"\s*\[([^\]]*)\]\s*(.*?)\s*$")
 # Luminous opening shapes by the signs of (width, length, height) (LM-63-2002's table; earlier
 # versions as Radiance's ies2rad reads them). A pair: circular if the negative sizes are equal.
 _SHAPES_2002 = {"000": "point", "++0": "rectangle", "+++": "rectangle with luminous sides",
@@ -63,6 +70,34 @@ _SHAPES_1995 = {"000": "point", "++0": "rectangle", "+++": "rectangle with lumin
                 "+0-": "horizontal cylinder perpendicular to photometric horizontal",
                 "+-+": "vertical elliptical cylinder", "-++": "vertical elliptical cylinder",
                 "+--": "ellipsoid", "-+-": "ellipsoid"}
+
+
+def _quote(text, limit=60):
+    """``text`` for an error message: its repr (printable), cut after ``limit`` characters."""
+    shown = repr(text)
+    return shown if len(shown) <= limit else shown[:limit] + "..."
+
+
+def read_photometric_source(path_or_text, kind: str):
+    """:func:`.photometry.read_source`, after refusing a file of more than
+    :data:`MAX_PHOTOMETRIC_FILE_BYTES` (or a text of more characters) unread: a bound on the
+    time and memory one photometric file can take. Shared by the IES and EULUMDAT readers."""
+    if isinstance(path_or_text, str) and ("\n" in path_or_text or "\r" in path_or_text):
+        label, size, unit = f"{kind} text", len(path_or_text), "characters"
+    elif isinstance(path_or_text, (str, Path)) and is_file(path_or_text):
+        name, unit = str(path_or_text), "bytes"
+        label = repr(name) if len(name) <= 300 else repr(name[:300] + "...")  # as read_source labels it
+        try:
+            size = Path(path_or_text).stat().st_size
+        except OSError:
+            size = 0  # read_source says why it cannot be read
+    else:
+        return read_source(path_or_text, kind)  # not a file: read_source names the problem
+    if size > MAX_PHOTOMETRIC_FILE_BYTES:
+        raise PhotometryFileError(label, None, f"{size:,} {unit}, more than the limit of "
+                                               f"{MAX_PHOTOMETRIC_FILE_BYTES:,} {unit} for a photometric file "
+                                               "(real IES and EULUMDAT files are below a few MB)")
+    return read_source(path_or_text, kind)
 
 
 class _Numbers:
@@ -125,16 +160,16 @@ def _label_lines(label, lines):
         if re.match(r"IES(NA)?\s*:", first, re.I):
             raise PhotometryFileError(label, 1, "expected a version line IESNA91, IESNA:LM-63-1995, "
                                                 f"IESNA:LM-63-2002 or IES:LM-63-2019, found {first[:60]!r}")
-    keywords, last = {}, None
+    parts, last = {}, None  # each keyword's lines, joined once at the end: linear in the file's length
     for i in range(start, len(lines)):
-        tilt = re.match(r"\s*TILT\s*=\s*(.*?)\s*$", lines[i], re.I)
+        tilt = _TILT_LINE.match(lines[i])
         if tilt:
-            return year, keywords, tilt.group(1), i
-        m = re.match(r"\s*\[([^\]]*)\]\s*(.*?)\s*$", lines[i])
+            return year, {key: "\n".join(texts) for key, texts in parts.items()}, tilt.group(1), i
+        m = _KEYWORD_LINE.match(lines[i])
         key, text = (m.group(1).strip().upper(), m.group(2)) if m else ("LABEL", lines[i].strip())
         if key == "MORE" and last is not None:
             key = last
-        keywords[key] = f"{keywords[key]}\n{text}" if key in keywords else text
+        parts.setdefault(key, []).append(text)
         last = key
     raise PhotometryFileError(label, max(len(lines), 1), "expected a 'TILT=' line after the label lines, "
                                                          "found end of file")
@@ -146,13 +181,13 @@ def _tilt(label, folder, spec, line, nums):
         return None
     if spec.upper() != "INCLUDE":
         if folder is None:
-            raise PhotometryFileError(label, line, f"TILT={spec} names a tilt file; read the IES file from its path "
-                                                   "so that the file next to it can be found")
-        path = Path(folder) / spec
+            raise PhotometryFileError(label, line, f"TILT={_quote(spec)} names a tilt file; read the IES file from "
+                                                   "its path so that the file next to it can be found")
+        path = _tilt_path(label, folder, spec, line)
         if not is_file(path):
-            raise PhotometryFileError(label, line, f"expected the tilt file {spec!r} next to the IES file, "
-                                                   f"found no file {str(path)!r}")
-        tilt_label, text, _ = read_source(path, "IES tilt")
+            raise PhotometryFileError(label, line, f"expected the tilt file {_quote(spec)} next to the IES file, "
+                                                   f"found no file {_quote(str(path), 300)}")
+        tilt_label, text, _ = read_photometric_source(path, "IES tilt")
         nums = _Numbers(tilt_label, text.splitlines(), 1)
     geometry, _ = nums.integer("lamp-to-luminaire geometry", lambda g: g in (1, 2, 3), "1, 2 or 3")
     n, _ = nums.integer("number of tilt angles", lambda k: k >= 1, ">= 1")
@@ -168,6 +203,20 @@ def _tilt(label, folder, spec, line, nums):
     if spec.upper() != "INCLUDE":
         nums.expect_end("the tilt table")
     return geometry, angles, factors
+
+
+def _tilt_path(label, folder, spec, line):
+    """The tilt file ``spec`` names, resolved (``..`` and symlinks followed); it must lie in the IES
+    file's folder or below it, so that an IES file cannot have any other file read (issue 12)."""
+    base = Path(folder).resolve()
+    try:
+        path = (base / spec).resolve()
+    except (OSError, ValueError, RuntimeError):  # a NUL in the name, a symlink loop
+        raise PhotometryFileError(label, line, f"TILT={_quote(spec)} is not a usable file name") from None
+    if not path.is_relative_to(base):
+        raise PhotometryFileError(label, line, f"TILT={_quote(spec)} names a file outside the folder of the IES "
+                                               "file; a tilt file must lie in that folder or below it")
+    return path
 
 
 def _opening_shape(year, width, length, height):
@@ -206,7 +255,7 @@ def read_ies(path_or_text, *, tilt_deg=0.0, type_b_step_deg=0.5, name=None) -> P
     ``type_b_step_deg``: C and γ step of the grid type B data are resampled onto. Any malformed
     content raises :class:`PhotometryFileError` naming the file, the line, what was expected
     and what was found; nothing is returned half-read."""
-    label, text, folder = read_source(path_or_text, "IES")
+    label, text, folder = read_photometric_source(path_or_text, "IES")
     if not (isinstance(tilt_deg, numbers.Real) and np.isfinite(tilt_deg)):
         raise InputError(f"{label}: tilt_deg must be a finite number of degrees, got {tilt_deg!r}")
     if not (isinstance(type_b_step_deg, numbers.Real) and 0.01 <= type_b_step_deg <= 15.0):

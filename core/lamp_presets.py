@@ -8,6 +8,10 @@ names one of the spectra of ``presets/lamps/daylight/`` (core.daylight). The fil
 a missing or non-numeric field, or figures that disagree with the spectrum or the distribution
 by more than 0.5 % raise :class:`InputError` naming the file and the field.
 
+A preset's files must lie in its folder or below it, and a daylight preset's spectrum in the
+library's ``daylight/`` folder (``..`` and symlinks followed); a field naming any other file is
+refused before the file is opened, so that a preset cannot have any other file read (issue 12).
+
 A luminaire's figures (``preset.json``; units in its ``units`` object) are tied together as a
 data sheet and :mod:`.lamp_output` tie them: PPF (µmol/s, 400-700 nm, ANSI/ASABE S640) =
 electrical W × photosynthetic photon efficacy (µmol/J); radiant power (W over the SPD's range) =
@@ -29,7 +33,7 @@ from .daylight import DAYLIGHT_SPECTRA, daylight_spectrum
 from .errors import InputError
 from .lamp_output import OUTPUT_FIELDS, luminous_efficacy_lm_w, ppf_per_watt_umol_j
 from .photometric_lamp import PhotometricLamp
-from .photometry import Photometry
+from .photometry import Photometry, is_file
 from .photometry_files import read_photometry
 from .plant_figures import eppfd, ypf
 from .spectrum import Spectrum
@@ -38,6 +42,7 @@ from .units import spectrum_watts_per_umol_s
 
 LAMP_PRESETS_DIR = Path(__file__).resolve().parent.parent / "presets" / "lamps"
 KINDS = ("luminaire", "daylight")
+DAYLIGHT_FOLDER = "daylight"  # the library's folder of daylight spectra, which daylight presets name
 TOLERANCE = 0.005  # relative agreement required between stated and recomputed figures
 LUMINAIRE_SPECTRUM_NM = (380.0, 780.0)  # a luminaire's SPD must cover at least this range
 LUMINAIRE_NUMBERS = ("electrical_w", "ppf_umol_s", "efficacy_umol_j", "luminous_flux_lm",
@@ -135,12 +140,20 @@ def _stamps(paths):
     return tuple((p.stat().st_mtime_ns, p.stat().st_size) if p.is_file() else None for p in paths)
 
 
+def _shown(value, limit=60) -> str:
+    """``repr(value)`` for an error message (printable), cut after ``limit`` characters."""
+    text = repr(value)
+    return text if len(text) <= limit else text[:limit] + "..."
+
+
 def _read_json(path: Path) -> dict:
     where = f"lamp preset file {str(path)!r}"
     try:
         doc = json.loads(path.read_text(encoding="utf-8"))
     except json.JSONDecodeError as exc:
         raise InputError(f"{where}: not valid JSON at line {exc.lineno}, column {exc.colno}: {exc.msg}") from None
+    except RecursionError:
+        raise InputError(f"{where}: not valid JSON: nested too deeply") from None
     except (OSError, UnicodeDecodeError) as exc:
         raise InputError(f"{where} cannot be read: {exc}") from None
     if not isinstance(doc, dict):
@@ -150,8 +163,12 @@ def _read_json(path: Path) -> dict:
 
 def _number(where, doc, key):
     value = doc[key]
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
-        raise InputError(f"{where}: field '{key}' must be a finite number > 0, got {value!r}")
+    try:
+        finite = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+    except OverflowError:  # a JSON integer too large for a float
+        finite = False
+    if not finite or value <= 0:
+        raise InputError(f"{where}: field '{key}' must be a finite number > 0, got {_shown(value)}")
     return float(value)
 
 
@@ -161,13 +178,22 @@ def _agrees(where, key, stated, computed, how):
                          f"({100 * (stated / computed - 1):+.2f} %, more than {100 * TOLERANCE:g} %)")
 
 
-def _file(where, folder, doc, key):
+def _file(where, folder, doc, key, inside=None):
+    """The file that field ``key`` names relative to ``folder``, resolved; it must lie in ``inside``
+    (``folder`` by default, both resolved) or below it, else it is refused unopened."""
     value = doc[key]
     if not isinstance(value, str) or not value.strip():
         raise InputError(f"{where}: field '{key}' must name a file")
-    path = (folder / value).resolve()
-    if not path.is_file():
-        raise InputError(f"{where}: field '{key}' names {value!r}, but {str(path)!r} does not exist")
+    inside = folder if inside is None else inside
+    try:
+        path = (folder / value).resolve()
+    except (OSError, ValueError, RuntimeError):  # a NUL in the name, a symlink loop
+        raise InputError(f"{where}: field '{key}' names {_shown(value)}, which is not a usable file name") from None
+    if not path.is_relative_to(inside):
+        raise InputError(f"{where}: field '{key}' names {_shown(value)}, outside the folder {str(inside)!r}; "
+                         f"the file must lie in that folder or below it")
+    if not is_file(path):
+        raise InputError(f"{where}: field '{key}' names {_shown(value)}, but {_shown(str(path), 300)} does not exist")
     return path
 
 
@@ -177,7 +203,7 @@ def _load(folder: Path, root: Path):
     doc = _read_json(path)
     kind = doc.get("kind")
     if kind not in KINDS:
-        raise InputError(f"{where}: field 'kind' must be one of {', '.join(KINDS)}, got {kind!r}")
+        raise InputError(f"{where}: field 'kind' must be one of {', '.join(KINDS)}, got {_shown(kind)}")
     for key in _REQUIRED[kind]:
         if key not in doc:
             raise InputError(f"{where}: field '{key}' is missing")
@@ -185,7 +211,7 @@ def _load(folder: Path, root: Path):
         if not isinstance(doc[key], str) or not doc[key].strip():
             raise InputError(f"{where}: field '{key}' must be a non-empty string")
     if doc["name"] != folder.name:
-        raise InputError(f"{where}: field 'name' is {doc['name']!r} but the folder is {folder.name!r}; "
+        raise InputError(f"{where}: field 'name' is {_shown(doc['name'])} but the folder is {folder.name!r}; "
                          "they must match")
     for key in ("provenance", "units"):
         if not isinstance(doc[key], dict) or not doc[key]:
@@ -193,7 +219,8 @@ def _load(folder: Path, root: Path):
     if not isinstance(doc["references"], list) or not all(isinstance(r, str) and r for r in doc["references"]):
         raise InputError(f"{where}: field 'references' must be a list of citations")
     numbers = {k: _number(where, doc, k) for k in (LUMINAIRE_NUMBERS if kind == "luminaire" else DAYLIGHT_NUMBERS)}
-    spectrum_path = _file(where, folder, doc, "spectrum_file")
+    spectrum_path = _file(where, folder, doc, "spectrum_file",
+                          (root / DAYLIGHT_FOLDER).resolve() if kind == "daylight" else None)
     if kind == "daylight":
         spectrum = _daylight(where, doc, spectrum_path, numbers)
         return LampPreset(doc["name"], kind, doc["description"], doc, spectrum, None, folder), (path, spectrum_path)

@@ -10,10 +10,11 @@ from __future__ import annotations
 import re
 
 from .eulumdat import read_eulumdat
-from .ies import read_ies, write_ies
-from .photometry import Photometry, PhotometryFileError, read_source
+from .ies import MAX_PHOTOMETRIC_FILE_BYTES, read_ies, read_photometric_source, write_ies
+from .photometry import Photometry, PhotometryFileError
 
-__all__ = ["Photometry", "PhotometryFileError", "photometry_format", "read_photometry", "write_ies"]
+__all__ = ["MAX_PHOTOMETRIC_FILE_BYTES", "Photometry", "PhotometryFileError", "photometry_format",
+           "read_photometry", "write_ies"]
 
 _INTEGER = re.compile(r"[+-]?\d+(?:\.0*)?")
 _NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
@@ -35,8 +36,9 @@ def photometry_format(text: str) -> str | None:
 def read_photometry(path, *, tilt_deg=0.0, name=None) -> Photometry:
     """Read an IES LM-63 or EULUMDAT file, whatever its extension, into a :class:`Photometry`.
 
-    ``tilt_deg`` applies to IES files with a TILT table (see :func:`.ies.read_ies`)."""
-    label, text, _ = read_source(path, "photometric")
+    ``tilt_deg`` applies to IES files with a TILT table (see :func:`.ies.read_ies`). A file above
+    :data:`MAX_PHOTOMETRIC_FILE_BYTES` is refused unread."""
+    label, text, _ = read_photometric_source(path, "photometric")
     kind = photometry_format(text)
     if kind == "IES":
         return read_ies(path, tilt_deg=tilt_deg, name=name)

@@ -5,6 +5,7 @@ import pytest
 
 import greenflux as gf
 from greenflux.core import spectrum_presets
+from greenflux.core.errors import InputError
 from greenflux.core.par import par_photon_flux_umol_s
 from greenflux.core.spectrum_io import read_spectrum_csv, write_spectrum_csv
 from greenflux.core.units import umol_per_joule
@@ -61,3 +62,64 @@ def test_par_photon_flux_counts_only_400_to_700_nm():
         np.sum(umol_per_joule(straddling.centres_nm[1:-1])), rel=1e-12)
     half = gf.SpectralGrid(390, 410, 20)  # half of the one bucket is PAR, photons at 405 nm
     assert par_photon_flux_umol_s(half, np.array([2.0])) == pytest.approx(umol_per_joule(405.0), rel=1e-12)
+
+
+# ---- separators and decimal marks (issue 12, defect 7) -------------------------------------------
+
+@pytest.mark.parametrize("text", [
+    "wavelength_nm;value\n400;0,5\n500;1,25\n650,5;2E-3\n",  # a spreadsheet in much of Europe
+    "400;0.5\n500;1.25\n650.5;2e-3\n",
+    "wavelength_nm\tvalue\n400\t0,5\n500\t1,25\n650,5\t0,002\n",
+    "400\t0.5\n500\t1.25\n650.5\t0.002\n",
+    "400,0.5\n500, 1.25\n650.5 ,0.002\n",
+    "400 0.5\n500   1.25\n 650.5  0.002 \n",
+    " 400 ; 0,5 \n500;1,25;\n650,5;0,002;;\n",  # empty trailing fields: a spreadsheet's empty columns
+])
+def test_separators_and_decimal_marks_are_read_as_written(tmp_path, text):
+    path = tmp_path / "spd.csv"
+    path.write_text(text)
+    s = read_spectrum_csv(path)
+    assert list(s.wavelengths_nm) == [400.0, 500.0, 650.5] and list(s.values) == [0.5, 1.25, 0.002]
+
+
+@pytest.mark.parametrize("text, match", [
+    # a decimal comma in a comma-separated file: three fields, not 400 nm and 0
+    ("400,0,5\n500,1,25\n",
+     r"line 1: expected 'wavelength_nm, value' \(two fields\), found 3 in '400,0,5'.*decimal comma"),
+    ("400;0,5;7\n500;1;7\n", r"line 1: expected 'wavelength_nm, value' \(two fields\), found 3 in '400;0,5;7'"),
+    ("400\t0.5\t9\n500\t1\t9\n", r"line 1: expected 'wavelength_nm, value' \(two fields\), found 3"),
+    ("400;0,5\n500,0.7\n", r"line 2: fields separated by ',', but line 1 by ';'"),
+    ("400\t0,5\n500;0,7\n", r"line 2: fields separated by ';', but line 1 by tabs"),
+    ("400;0,5\n500;0.7\n", r"line 2: a decimal point in '0.7', but decimal commas on line 1"),
+    ("400;1.000,5\n500;2\n", r"line 1: .*'1.000,5' is not a number"),
+    ("400;0,5,1\n500;2\n", r"line 1: .*'0,5,1' is not a number"),
+    ("400|0.5\n500|0.7\n", r"line 1: expected 'wavelength_nm, value' \(two fields\), found 1 in '400\|0.5'"),
+    ("400;nan\n500;1\n", r"line 1: .*'nan' is not a number"),
+    ("400;1_0\n500;1\n", r"line 1: .*'1_0' is not a number"),
+    ("400 0,5\n500 0,7\n", r"line 1: .*'400 0' is not a number"),
+])
+def test_ambiguous_or_unknown_layouts_are_refused_with_what_was_found(tmp_path, text, match):
+    path = tmp_path / "odd.csv"
+    path.write_text(text)
+    with pytest.raises(gf.InputError, match=r"odd\.csv'?, ") as info:
+        read_spectrum_csv(path)
+    assert info.match(match)
+
+
+def test_quoted_line_is_short_and_printable(tmp_path):
+    path = tmp_path / "long.csv"
+    path.write_text("400,0.1\n500," + "\x07" * 10_000 + "\n")
+    with pytest.raises(gf.InputError, match=r"long\.csv'?, line 2") as info:
+        read_spectrum_csv(path)
+    assert len(str(info.value)) < 300 + len(str(path)) and "\x07" not in str(info.value)
+
+
+def test_a_spectrum_file_above_the_size_limit_is_refused_unread(tmp_path, monkeypatch):
+    from greenflux.core import spectrum_io
+    path = tmp_path / "big.csv"
+    path.write_text("wavelength_nm,value\n" + "".join(f"{400 + i * 1e-3:.3f},1\n" for i in range(2000)))
+    monkeypatch.setattr(spectrum_io, "MAX_DATA_FILE_BYTES", path.stat().st_size - 1)
+    with pytest.raises(InputError, match=r"big\.csv.*bytes.*read up to"):
+        read_spectrum_csv(path)
+    monkeypatch.setattr(spectrum_io, "MAX_DATA_FILE_BYTES", path.stat().st_size)
+    assert len(read_spectrum_csv(path).wavelengths_nm) == 2000
