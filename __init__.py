@@ -40,6 +40,7 @@ _EXPORTS = {
     ".core.trace_presets": ("trace_preset",),
     ".core.solar_position": ("solar_position",),
     ".core.spectrum": ("SpectralGrid", "Spectrum"),
+    ".gpu.estimate": ("LongTraceWarning", "estimate_trace"),
     ".gpu.tracer": ("TraceJob", "trace"),
 }
 __all__ = sorted(name for names in _EXPORTS.values() for name in names)

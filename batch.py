@@ -251,7 +251,7 @@ def trace_current(scene, out_dir, save=False, progress=True, source=None):
 def run_figures(result) -> dict:
     """How the run ended and what it used, for ``results.json``: ``target_met`` (None for a
     fixed-photon run), ``rel_error`` (of the stopping figure), ``stop_reason``, the target asked
-    for, GPU bytes per component and the shader's compiled-in features."""
+    for, GPU and host bytes per component and the shader's compiled-in features."""
     s = result.settings
     return {"target_met": result.target_met,
             "rel_error": result.rel_error if math.isfinite(result.rel_error) else None,
@@ -259,7 +259,8 @@ def run_figures(result) -> dict:
             "target": {"target_error": s.target_error, "time_limit_s": s.time_limit,
                        "figure": list(s.target) if isinstance(s.target, tuple) else s.target,
                        "photon_cap": s.photons if s.progressive else None},
-            "memory_bytes": dict(result.memory), "features": dict(result.features)}
+            "memory_bytes": {"gpu": dict(result.gpu_memory), "host": dict(result.host_memory)},
+            "features": dict(result.features)}
 
 
 def summary(result, objects, top=5, sensors=None, photoperiod_h=16.0) -> str:

@@ -38,7 +38,8 @@ def paper_demo(photons: int) -> int:
     print(f"spectral strategy: {res.spectral_strategy}; traced in {t['trace_s']:.2f} s: "
           f"{photons / t['trace_s']:.3g} photons/s, {res.segments / t['trace_s']:.3g} ray segments/s; "
           f"BVH built in {t['bvh_build_s']:.3f} s")
-    print(f"GPU memory: {_mib(res.memory)}; compiled in: {_features(res.features)}")
+    print(f"GPU memory: {_mib(res.gpu_memory)}; host memory: {_mib(res.host_memory)}")
+    print(f"compiled in: {_features(res.features)}")
     print(res.summary())
     top = sorted(res.objects, key=res.total, reverse=True)[:5]
     print("most absorbing objects (W ± 1σ):")

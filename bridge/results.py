@@ -115,7 +115,8 @@ def result_document(exp, result, warnings=()) -> dict:
         "photons": result.photons, "partial": result.partial, "device": result.device,
         "target_met": result.target_met, "rel_error": _finite_or_none(result.rel_error),
         "stop_reason": result.stop_reason,
-        "timings": {k: float(v) for k, v in result.timings.items()}, "warnings": list(warnings)}
+        "timings": {k: float(v) for k, v in result.timings.items()},
+        "memory": {k: int(v) for k, v in result.memory.items()}, "warnings": list(warnings)}
 
 
 def _finite_or_none(x):

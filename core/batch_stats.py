@@ -4,10 +4,15 @@ A run of N photons is split into B independent batches of nearly N/B photons. Wi
 batch's contribution to a tallied total X = Σ y_b, Var(X) = Σ Var(y_b), estimated without bias by
 B/(B-1) · Σ (y_b - ȳ)² (each y_b first rescaled to exactly N/B photons). See e.g. Kalos &
 Whitlock, "Monte Carlo Methods" (2008), section 3.3. Deviations are taken from the first batch
-(a shifted sum of squares) so that tiny variances of large totals are not lost to cancellation.
+(a shifted sum of squares) so that tiny variances of large totals are not lost to cancellation,
+and in units of ``unit`` (the emitted power, rounded to a power of two) so that their squares
+neither overflow at 1e200 W nor underflow at 1e-200 W; a power of two scales exactly, so the
+errors are those of unscaled arithmetic bit for bit wherever that did not overflow.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -15,8 +20,10 @@ import numpy as np
 class BatchStatistics:
     """Running totals and shifted sums of squares per named array of figures, in float64."""
 
-    def __init__(self, photons: int, batches: int):
+    def __init__(self, photons: int, batches: int, unit: float = 1.0):
         self.photons, self.batches = int(photons), int(batches)
+        # Deviations are kept in units of 2^k ≈ ``unit`` (figures of order 1 or less).
+        self._unit = math.ldexp(1.0, math.frexp(unit)[1]) if math.isfinite(unit) and unit > 0.0 else 1.0
         self._sum: dict[str, np.ndarray] = {}
         self._shift: dict[str, np.ndarray] = {}
         self._dev: dict[str, np.ndarray] = {}
@@ -25,7 +32,7 @@ class BatchStatistics:
 
     def add(self, batch_photons: int, **figures: np.ndarray):
         """Add one batch's contributions (already in the units of the final total)."""
-        scale = (self.photons / self.batches) / batch_photons
+        scale = (self.photons / self.batches) / batch_photons / self._unit
         for name, y in figures.items():
             y = np.asarray(y, dtype=np.float64)
             if name not in self._sum:
@@ -47,7 +54,7 @@ class BatchStatistics:
         b = self.seen
         mean = self._dev[name] / b
         var_between = np.maximum(self._dev_sq[name] / b - mean * mean, 0.0)
-        return np.sqrt(var_between * b * b / (b - 1))
+        return np.sqrt(var_between * b * b / (b - 1)) * self._unit
 
 
 # Objects absorbing less than this share of the scene's absorbed total do not hold up a

@@ -41,14 +41,24 @@ class GeometryWarning(UserWarning):
     """Geometry that traces, but not as the user probably meant (e.g. zero-area faces)."""
 
 
-def zero_area_faces(triangles: np.ndarray, rel_tol: float = 1e-12) -> np.ndarray:
-    """Indices of faces whose area is below ``rel_tol`` × (longest edge)² (points, lines, slivers).
+# The ray test's least |determinant| (shaders/bvh.glsl intersect_triangle): |det| = |d · (e1 × e2)|
+# is at most twice the face's area, so a face with 2A below it is never hit from any direction.
+MIN_RAY_DETERMINANT = 1e-30
 
-    Such faces can never be hit (the ray test rejects a zero determinant) and absorb nothing; they
-    are reported, not removed, so face indices stay those of the user's mesh.
+
+def zero_area_faces(triangles: np.ndarray) -> np.ndarray:
+    """Indices of faces that have no area as the GPU stores them: edges v1 - v0 and v2 - v0 in
+    float32 (gpu/packing.py) whose cross product, twice the area, is below the ray test's least
+    determinant: repeated vertices, points on a line, slivers thinner than float32 resolves at
+    their size, and faces of under 5e-31 m².
+
+    Such faces can never be hit and absorb nothing; they are reported, not removed, so face
+    indices stay those of the user's mesh. Products of float32 numbers are exact in float64, so
+    the cross product of the stored edges is exact up to one rounding. A needle (a vertex 1e20 m
+    away) or a low cap is a real face, however small its area is next to its longest edge squared
+    (what an earlier test flagged).
     """
     t = np.asarray(triangles, dtype=np.float64)
-    e1, e2, e3 = t[:, 1] - t[:, 0], t[:, 2] - t[:, 0], t[:, 2] - t[:, 1]
-    longest_sq = np.max([np.einsum("ij,ij->i", e, e) for e in (e1, e2, e3)], axis=0)
-    twice_area = np.linalg.norm(np.cross(e1, e2), axis=1)
-    return np.flatnonzero(twice_area <= 2.0 * rel_tol * longest_sq)
+    e1 = (t[:, 1] - t[:, 0]).astype(np.float32).astype(np.float64)
+    e2 = (t[:, 2] - t[:, 0]).astype(np.float32).astype(np.float64)
+    return np.flatnonzero(np.linalg.norm(np.cross(e1, e2), axis=1) < MIN_RAY_DETERMINANT)

@@ -1,7 +1,7 @@
 """Interrupts held back while work must not be cut in half.
 
 Ctrl-C (SIGINT) and SIGTERM normally raise KeyboardInterrupt wherever Python happens to be. Some
-places cannot take that: Blender's start-up scripts and property callbacks (``import bpy``,
+places cannot take that: Blender's start-up scripts and property callbacks (loading Blender's module,
 registering, opening a .blend) catch the exception, print it and go on half-initialised, and at
 times crash the process; replacing a set of report files or a .blend must either happen whole or
 not at all. :func:`held_interrupts` records such signals instead and acts on them when the block

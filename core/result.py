@@ -23,7 +23,10 @@ class TraceResult(PlantFigures):
     for a fixed-photon one) and ``rel_error`` (relative standard error of the stopping figure,
     ``settings.target``). What it used: ``memory`` (GPU bytes per component: bvh_nodes,
     triangles, triangle_info, lamps, optics, spectral_tables, object_tallies, face_tallies,
-    ledger, total) and ``features`` (the #defines the shader was compiled with).
+    ledger, ..., and their ``total``; and host bytes as the engine models them, gpu/estimate.py:
+    host_scene, host_statistics, host_batch, host_packing and ``host_total``), the same split
+    as :attr:`gpu_memory` and :attr:`host_memory`, and ``features`` (the #defines the shader
+    was compiled with).
 
     Plant figures (PPFD, YPF, R:FR, DLI, uniformity, assimilation) of objects, faces and sensor
     cells come from :class:`~greenflux.core.result_plant.PlantFigures`; sensor irradiance from
@@ -73,6 +76,19 @@ class TraceResult(PlantFigures):
 
     def _stderr(self, figure):
         return self._stats.stderr(figure) * self._scale
+
+    @property
+    def gpu_memory(self) -> dict:
+        """GPU bytes per buffer component, and their ``total`` (exact: the buffers made)."""
+        return {k: v for k, v in self.memory.items() if not k.startswith("host_")}
+
+    @property
+    def host_memory(self) -> dict:
+        """Host bytes: ``scene`` (packed arrays), ``statistics`` (the figures and their errors),
+        ``batch`` (one batch being added), ``packing`` (the BVH build, before the others) and
+        ``total`` (the peak: the larger of packing and the sum of the others); a model
+        (gpu/estimate.py), empty for a result whose job did not say."""
+        return {k[len("host_"):]: v for k, v in self.memory.items() if k.startswith("host_")}
 
     @property
     def wavelengths(self) -> np.ndarray:

@@ -9,6 +9,7 @@ add: σ² = Σ σ_i², exactly the batch-means errors of the parts combined.
 from __future__ import annotations
 
 import dataclasses
+import functools
 
 import numpy as np
 
@@ -25,7 +26,8 @@ class SummedStatistics:
         return sum(p._total(name) for p in self._parts)
 
     def stderr(self, name: str) -> np.ndarray:
-        return np.sqrt(sum(p._stderr(name) ** 2 for p in self._parts))
+        # hypot: the root of the sum of squares without squaring (1e200 W errors do not overflow)
+        return functools.reduce(np.hypot, (p._stderr(name) for p in self._parts))
 
 
 def sum_results(components: dict[str, TraceResult]) -> TraceResult:

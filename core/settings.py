@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 
 from .errors import InputError
@@ -31,10 +32,14 @@ MIN_TARGET_BATCHES = 16
 
 
 def _int(name, value, lo, hi=None):
-    if isinstance(value, bool) or not isinstance(value, (int,)) and not (
-            isinstance(value, float) and value.is_integer()):
+    """Any integral number (Python or numpy integers, and floats such as 1e4 that hold one) as an
+    int; booleans, fractions (1.5), non-finite floats and strings are refused."""
+    if isinstance(value, numbers.Integral) and not isinstance(value, bool):
+        value = int(value)
+    elif _is_real(value) and math.isfinite(value) and float(value).is_integer():
+        value = int(value)
+    else:
         raise InputError(f"{name} must be an integer, got {value!r}")
-    value = int(value)
     if value < lo or (hi is not None and value > hi):
         raise InputError(f"{name} must be in {lo}..{hi if hi is not None else '∞'}, got {value}")
     return value
@@ -107,8 +112,7 @@ class TraceSettings:
         dispatch_photons = _int("dispatch_photons", dispatch_photons, 64, MAX_DISPATCH_PHOTONS)
         grid = SpectralGrid.coerce(wavelengths)
         for name, value in (("min_power", min_power), ("roulette", roulette)):
-            if not isinstance(value, (int, float)) or isinstance(value, bool) or not math.isfinite(value) \
-                    or not 0.0 <= value < 1.0:
+            if not _is_real(value) or not math.isfinite(value) or not 0.0 <= value < 1.0:
                 raise InputError(f"{name} must be a fraction in [0, 1), got {value!r}")
         if min_power and roulette:
             raise InputError("choose min_power (biased cut) or roulette (unbiased), not both")
@@ -148,11 +152,15 @@ def progressive_batch_photons(photon_cap: int) -> int:
 def _positive(name, value, hi=None):
     if value is None:
         return None
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
-            or value <= 0.0 or (hi is not None and value > hi):
+    if not _is_real(value) or not math.isfinite(value) or value <= 0.0 or (hi is not None and value > hi):
         bound = f"in (0, {hi:g}]" if hi is not None else "a positive number of seconds"
         raise InputError(f"{name} must be {bound}, got {value!r}")
     return float(value)
+
+
+def _is_real(value) -> bool:
+    """A real number (Python or numpy), not a boolean."""
+    return isinstance(value, numbers.Real) and not isinstance(value, bool)  # np.bool_ is no Real
 
 
 def _target(target):

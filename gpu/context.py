@@ -162,3 +162,31 @@ def describe(ctx: moderngl.Context) -> str:
     """One line naming the device, e.g. for benchmark output."""
     info = ctx.info
     return f"{info.get('GL_RENDERER', '?')} | {info.get('GL_VERSION', '?')} | {info.get('GL_VENDOR', '?')}"
+
+
+# Free device memory, where the driver tells it (KiB): NVIDIA's GL_NVX_gpu_memory_info
+# (GPU_MEMORY_INFO_CURRENT_AVAILABLE_VIDMEM_NVX) and AMD's GL_ATI_meminfo (VBO_FREE_MEMORY_ATI,
+# whose first of four values is the total free). Core OpenGL has no such query.
+_FREE_MEMORY_QUERIES = (("GL_NVX_gpu_memory_info", 0x9049), ("GL_ATI_meminfo", 0x87FB))
+
+
+def free_device_memory_bytes(ctx: moderngl.Context) -> int | None:
+    """Bytes of device memory free now, as the driver reports it; None where it reports none
+    (Intel, llvmpipe, whose buffers are host memory) or the query cannot be made. ``ctx`` must
+    be current."""
+    for extension, name in _FREE_MEMORY_QUERIES:
+        if extension not in ctx.extensions:
+            continue
+        try:  # glGetIntegerv through the context's own loader (EGL, WGL or OSMesa)
+            address = ctx.mglo._context.load_opengl_function("glGetIntegerv")
+        except (AttributeError, TypeError):
+            return None
+        if not address:
+            return None
+        get = ctypes.CFUNCTYPE(None, ctypes.c_uint, ctypes.POINTER(ctypes.c_int))(address)
+        values = (ctypes.c_int * 4)()
+        get(name, values)
+        if ctx.error != "GL_NO_ERROR" or values[0] <= 0:
+            return None
+        return int(values[0]) * 1024
+    return None

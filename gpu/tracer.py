@@ -27,8 +27,9 @@ from ..core.result import TraceResult
 from ..core.result_plant import plant_weights
 from ..core.scene import Scene
 from ..core.settings import TraceSettings
+from . import estimate
 from .dispatch_pacing import DispatchPacer
-from .context import describe, get_context
+from .context import describe, free_device_memory_bytes, get_context
 from .instancing import PackedInstancedGeometry
 from .packing import UNITS_PER_PHOTON, PackedGeometry, PackedSensors, SpectralTables
 from .programs import program_for
@@ -39,6 +40,8 @@ CATEGORIES = 8
 WORKGROUP_SIZE = 64
 # Paths longer than this risk Mesa llvmpipe's per-invocation loop limit (tests/test_extremes.py).
 LLVMPIPE_SAFE_DEPTH = 1000
+# Seconds of tracing before the speed measured within a batch projects a run's time.
+SPEED_MIN_S = 0.5
 
 
 LAMP_VEC4S = 6  # vec4 per lamp record (shaders/lamps.glsl)
@@ -102,15 +105,21 @@ def _read_u64(buffer, count: int) -> np.ndarray:
 def trace(scene: Scene, photons=None, max_depth=10, seed=1, wavelengths=(300, 800, 5), *,
           min_power=0.0, roulette=0.0, spectral="auto", batches=16, dispatch_photons=1 << 18,
           target_error=None, time_limit=None, target="objects", stratified=True, components=None,
-          context=None, count_traversal=False) -> TraceResult:
+          context=None, count_traversal=False, long_trace_s=estimate.LONG_TRACE_S, host_memory_limit=None,
+          gpu_memory_limit=None) -> TraceResult:
     """Trace ``photons`` photons (default 10^6) through ``scene``; with ``target_error`` (e.g.
     0.01) and/or ``time_limit`` (s) trace until the ``target`` figure's relative standard error
     is at most ``target_error``, the time is up, or ``photons`` (then an upper bound, default
     10^9) are traced: ``res.target_met``, ``res.rel_error``, ``res.photons`` and
     ``res.stop_reason`` say how it ended. See :class:`greenflux.core.settings.TraceSettings`.
 
-    Raises InputError for a bad scene or setting and GLContextError without a usable context; in
-    both cases nothing has been traced.
+    Raises InputError for a bad scene or setting, or for a trace that does not fit in memory
+    (its estimate, the memory available and what would fit named; gpu/estimate.py), and
+    GLContextError without a usable context; in all cases nothing has been traced. A run
+    projected, at the speed its first dispatches measure, to take longer than ``long_trace_s``
+    seconds (default 5 min; None: never) warns once (gpu.estimate.LongTraceWarning) and goes
+    on. ``host_memory_limit`` / ``gpu_memory_limit`` (bytes) replace the memory available, as
+    the environment's GREENFLUX_HOST_MEMORY_BYTES does for the host.
 
     ``components``: "lamps", or a dict of component name → lamp names (e.g. ``{"direct": ["sun"],
     "diffuse": ["sky"]}``): each component is traced on its own and ``res.components[name]`` is
@@ -124,11 +133,14 @@ def trace(scene: Scene, photons=None, max_depth=10, seed=1, wavelengths=(300, 80
         return trace_components(scene, components, trace, photons=photons, seed=seed, wavelengths=wavelengths,
                                 max_depth=max_depth, min_power=min_power, roulette=roulette, spectral=spectral,
                                 batches=batches, dispatch_photons=dispatch_photons, target_error=target_error,
-                                time_limit=time_limit, target=target, stratified=stratified, context=context)
+                                time_limit=time_limit, target=target, stratified=stratified, context=context,
+                                long_trace_s=long_trace_s, host_memory_limit=host_memory_limit,
+                                gpu_memory_limit=gpu_memory_limit)
     settings = TraceSettings.make(photons, max_depth, seed, wavelengths, min_power, roulette, spectral,
                                   batches, dispatch_photons, target_error=target_error,
                                   time_limit=time_limit, target=target, stratified=stratified)
-    with TraceJob(scene, settings, context, count_traversal=count_traversal) as job:
+    with TraceJob(scene, settings, context, count_traversal=count_traversal, long_trace_s=long_trace_s,
+                  host_memory_limit=host_memory_limit, gpu_memory_limit=gpu_memory_limit) as job:
         while not job.done:
             job.run_batch()
         return job.result()
@@ -138,19 +150,27 @@ class TraceJob:
     """A trace prepared on the GPU and run one statistical batch at a time, so that a caller (the
     Blender operator, a progress bar) can report progress, show the current error and cancel.
 
-    Validation, packing and compilation happen in the constructor: a job that exists can run.
-    ``done`` turns true after the last planned batch, or for a target-accuracy run as soon as
-    it has stopped (``stop_reason``: "target", "time_limit" or "photons").
+    Validation, packing, the memory check (gpu/estimate.py) and compilation happen in the
+    constructor: a job that exists can run. ``done`` turns true after the last planned batch, or
+    for a target-accuracy run as soon as it has stopped (``stop_reason``: "target", "time_limit"
+    or "photons"). :meth:`estimate` gives its memory and, once measured, its time.
     """
 
-    def __init__(self, scene: Scene, settings: TraceSettings, context=None, *, count_traversal=False):
+    def __init__(self, scene: Scene, settings: TraceSettings, context=None, *, count_traversal=False,
+                 long_trace_s=estimate.LONG_TRACE_S, host_memory_limit=None, gpu_memory_limit=None):
         self._plan(scene, settings)
         if count_traversal:  # node visits and triangle tests (binding 15), a benchmark diagnostic
             self.features["COUNT_TRAVERSAL"] = 1
             self._tally_sizes[15] = 2
+        self.long_trace_s = None if long_trace_s is None else float(long_trace_s)
         self.ctx = context or get_context()
         with self.ctx:  # make it current: another context (Blender's, OSMesa) may be current here
             self.device = describe(self.ctx)  # moderngl caches ctx.info on first read: read it while current
+            gpu_free = gpu_memory_limit if gpu_memory_limit is not None else free_device_memory_bytes(self.ctx)
+        estimate.check_memory(self.estimate(), self.device, host_limit=host_memory_limit, gpu_free=gpu_free,
+                              gpu_source="the given gpu_memory_limit" if gpu_memory_limit is not None
+                              else "reports", fits=estimate.what_fits(self._layout(), self.device,
+                                                                      host_memory_limit, gpu_free))
         if "llvmpipe" in self.device and settings.max_depth > LLVMPIPE_SAFE_DEPTH:
             warnings.warn(f"max_depth {settings.max_depth} on llvmpipe: Mesa ends a shader invocation's loops "
                           "after 65 535 iterations in all (about 2000-3000 ray segments), so very long photon "
@@ -169,6 +189,7 @@ class TraceJob:
         job = cls.__new__(cls)
         job._plan(scene, settings)
         job.ctx, job.device, job.compile_s, job.gpu_bytes, job.memory = None, "", 0.0, 0, {}
+        job.long_trace_s = None
         return job
 
     # -- set-up ---------------------------------------------------------------------------------
@@ -202,18 +223,19 @@ class TraceJob:
         self._tally_sizes = {7: nobj * nc, 8: max(1, geometry.face_count * nc), 9: self._ledger_slots}
         if self.sensors is not None:
             self._tally_sizes[13] = self.sensors.cell_count * nc
-        self.stats = BatchStatistics(settings.photons, settings.batches)
+        self.stats = BatchStatistics(settings.photons, settings.batches, unit=spectra.total_power_w)
         self._plant_weights = plant_weights(settings.wavelengths)
         self._watts_per_unit = spectra.total_power_w / settings.photons / UNITS_PER_PHOTON
+        self._input_arrays = self._packed_inputs()
+        self.photons_per_s = None  # measured from the first dispatches on (see _note_speed)
+        self._long_warned = False
 
-    def _upload(self):
-        scene, geometry, spectra, settings, ctx = self.scene, self.geometry, self.spectra, self.settings, self.ctx
-        t_compile = time.perf_counter()
-        self.program = program_for(ctx, "trace.comp", self.features)
-        self.compile_s = time.perf_counter() - t_compile
+    def _packed_inputs(self) -> dict[int, np.ndarray]:
+        """The input buffers' contents by binding (shaders/trace.comp), as uploaded."""
+        scene, geometry, spectra = self.scene, self.geometry, self.spectra
         lamps, table_data = _pack_lamps(scene, geometry.bounds, geometry.origin, spectra.lamp_group)
         inputs = {
-            0: geometry.nodes, 1: geometry.triangles, 2: geometry.tri_info.astype(np.uint32),
+            0: geometry.nodes, 1: geometry.triangles, 2: np.asarray(geometry.tri_info, dtype=np.uint32),
             3: geometry.tri_material, 4: lamps, 5: spectra.lamp_cdf, 6: spectra.optics_buffer,
             11: table_data,
         }
@@ -225,11 +247,44 @@ class TraceJob:
             inputs[10] = spectra.lamp_units
         elif spectra.strategy == "sampled":
             inputs[10] = spectra.channel_cdf
-        self._inputs = {b: ctx.buffer(np.ascontiguousarray(a).tobytes()) for b, a in inputs.items()}
+        return {b: np.ascontiguousarray(a) for b, a in inputs.items()}
+
+    # -- estimates ------------------------------------------------------------------------------
+    def _layout(self) -> estimate.TraceLayout:
+        """The sizes this job's memory follows (gpu/estimate.py)."""
+        sensors = self.sensors
+        return estimate.TraceLayout(
+            object_rows=len(self.geometry.object_names), face_rows=self.geometry.face_count,
+            cell_rows=sensors.cell_count if sensors is not None else 0, sensors=len(self.scene.sensors),
+            grid=self.settings.wavelengths, channels=self.spectra.n_channels,
+            channel_per_bucket=self.spectra.strategy != "grey", plant_figures=self._plant_weights.shape[1],
+            tally_slots=dict(self._tally_sizes), input_bytes={b: a.nbytes for b, a in self._input_arrays.items()},
+            triangles=self.geometry.triangle_count,
+            per_face=tuple((m.face_result_count, m.name) for m in [*self.scene.meshes, *self.scene.instances]
+                           if m.per_face))
+
+    def estimate(self) -> estimate.TraceEstimate:
+        """GPU bytes (exactly the buffers this job uploads), host bytes (model) and, once the
+        first dispatches have measured the speed, the projected trace seconds."""
+        layout, seconds = self._layout(), None
+        if self.photons_per_s:
+            seconds = estimate.projected_seconds(self.settings, self.photons_per_s, self.trace_s,
+                                                 self.estimated_seconds_to_target())
+            seconds = None if math.isnan(seconds) else seconds
+        return estimate.TraceEstimate(layout.gpu(), layout.host(), self.settings.photons, self.photons_per_s, seconds)
+
+    def _upload(self):
+        geometry, spectra, settings, ctx = self.geometry, self.spectra, self.settings, self.ctx
+        t_compile = time.perf_counter()
+        self.program = program_for(ctx, "trace.comp", self.features)
+        self.compile_s = time.perf_counter() - t_compile
+        self._inputs = {b: ctx.buffer(a) for b, a in self._input_arrays.items()}
         self._tallies = {b: ctx.buffer(reserve=8 * n) for b, n in self._tally_sizes.items()}
         self._buffers = list(self._inputs.values()) + list(self._tallies.values())
         self.gpu_bytes = sum(b.size for b in self._buffers)
-        self.memory = _memory(self._inputs, self._tallies)
+        # What was made, by the estimate's own accounting (tests compare the two).
+        self.memory = estimate.gpu_memory({b: buf.size for b, buf in self._inputs.items()},
+                                          {b: buf.size for b, buf in self._tallies.items()})
         program = self.program
         program["u_max_depth"] = settings.max_depth
         program["u_ray_offset"] = geometry.ray_offset_m
@@ -294,14 +349,32 @@ class TraceJob:
         return min(left) if left else float("nan")
 
     def run_batch(self):
-        """Trace the next batch, read its tallies back and add them to the statistics."""
+        """Trace the next batch, read its tallies back and add them to the statistics; the speed
+        measured on the way projects the run's time (:meth:`estimate`, LongTraceWarning)."""
         if self.done:
             raise RuntimeError("all batches of this trace have run")
         t0 = time.perf_counter()
-        self.add_batch(self.trace_batch(self.batches_done))
+        self.add_batch(self.trace_batch(self.batches_done, _progress=self._note_speed))
         self.trace_s += time.perf_counter() - t0
+        self._note_speed(0, 0.0)
 
-    def trace_batch(self, batch: int) -> dict[int, np.ndarray]:
+    def _note_speed(self, batch_photons: int, batch_s: float):
+        """Photons per second so far (this batch's ``batch_photons`` traced in ``batch_s``
+        included), once at least ``SPEED_MIN_S`` of tracing or a whole batch is behind it; then
+        warn once if the run is projected to take longer than ``long_trace_s``."""
+        photons, seconds = self.photons_done + batch_photons, self.trace_s + batch_s
+        if photons <= 0 or seconds <= 0.0 or (batch_photons and seconds < SPEED_MIN_S):
+            return
+        self.photons_per_s = photons / seconds
+        if self.long_trace_s is None or self._long_warned:
+            return
+        projected = self.estimate().seconds
+        if projected is not None and projected > self.long_trace_s:
+            self._long_warned = True
+            warnings.warn(estimate.long_trace_message(self.settings, projected, self.photons_per_s, self.device,
+                                                      self.long_trace_s), estimate.LongTraceWarning, stacklevel=3)
+
+    def trace_batch(self, batch: int, *, _progress=None) -> dict[int, np.ndarray]:
         """Trace batch ``batch`` (0-based) of the planned run and return its raw tallies: the
         uint64 counts per tally binding (7 objects, 8 faces, 9 ledger, 13 sensor cells), before
         any conversion to watts. Any batch, in any order, in any process with the same scene and
@@ -319,7 +392,7 @@ class TraceJob:
                 buf.clear()
             if self.settings.stratified:  # a new Owen scramble of the Sobol' points per batch
                 self.program["u_scramble"] = _scramble_key(self.settings.seed, batch)
-            done = 0
+            done, t_batch = 0, time.perf_counter()
             while done < batch_photons:
                 n = self.pacer.next(batch_photons - done)
                 start = self._first_photon[batch] + done
@@ -332,6 +405,8 @@ class TraceJob:
                 if self.pacer.timing:  # to the dispatch's end: its time sizes the next (gpu/dispatch_pacing.py)
                     self.ctx.finish()
                     self.pacer.record(n, time.perf_counter() - t_dispatch)
+                    if _progress is not None:  # finished dispatches: the speed so far is real
+                        _progress(done + n, time.perf_counter() - t_batch)
                 done += n
             error = self.ctx.error
             if error != "GL_NO_ERROR":  # a failed dispatch traces nothing: never return its tallies
@@ -380,7 +455,7 @@ class TraceJob:
         emitted = cat[EMITTED] if spectra.strategy == "sampled" else spectra.emitted_units(lamp_counts)
         terms = np.stack([emitted, obj.sum(axis=0), cat[ESCAPED], cat[CUT_DEPTH], cat[CUT_POWER],
                           cat[ROULETTE_LOST] - cat[ROULETTE_GAIN], cat[REWEIGHT_LOST] - cat[REWEIGHT_GAIN]])
-        _check_closure(terms, batch_photons)
+        _check_closure(terms, batch_photons, device=self.device, max_depth=self.settings.max_depth)
         to_buckets = spectra.channel_shape * self._watts_per_unit  # (channels, buckets) in W per unit
         ledger_w, obj_w, face_w = terms @ to_buckets, obj @ to_buckets, face @ to_buckets
         plant = self._plant_weights  # (buckets, figures): per-batch plant figures, exact errors
@@ -424,7 +499,8 @@ class TraceJob:
                            blockers=[m.name for m in self.scene.tallied_objects if not m.measured],
                            photons_done=self.photons_done, partial=not self.done,
                            target_met=target_met, rel_error=self._figure_error, stop_reason=self.stop_reason,
-                           memory=self.memory, features=self.features, traversal=self.traversal,
+                           memory={**self.memory, **{f"host_{k}": v for k, v in self._layout().host().items()}},
+                           features=self.features, traversal=self.traversal,
                            sensors=None if self.sensors is None else
                            (self.sensors.cell_slices, self.sensors.cell_areas_m2),
                            areas_m2=self.geometry.areas_m2)
@@ -442,23 +518,6 @@ class TraceJob:
 
     def __exit__(self, *exc):
         self.release()
-
-
-# GPU buffers by what they hold (bindings as in shaders/trace.comp).
-MEMORY_COMPONENTS = {"bvh_nodes": (0,), "triangles": (1,), "triangle_info": (2, 3), "lamps": (4, 5, 11),
-                     "optics": (6,), "spectral_tables": (10,), "sensors": (12,), "instances": (14,)}
-TALLY_COMPONENTS = {"object_tallies": 7, "face_tallies": 8, "ledger": 9, "sensor_tallies": 13}
-
-
-def _memory(inputs: dict, tallies: dict) -> dict:
-    """GPU bytes per component of a job, and their total."""
-    out = {name: sum(inputs[b].size for b in bindings if b in inputs)
-           for name, bindings in MEMORY_COMPONENTS.items()}
-    out.update({name: tallies[b].size if b in tallies else 0 for name, b in TALLY_COMPONENTS.items()})
-    listed = {b for bindings in MEMORY_COMPONENTS.values() for b in bindings}
-    out["other"] = sum(buf.size for b, buf in inputs.items() if b not in listed)
-    out["total"] = sum(out.values())
-    return out
 
 
 def _check_target(scene: Scene, settings: TraceSettings, object_index: dict):
@@ -483,13 +542,37 @@ def _scramble_key(seed: int, batch: int) -> tuple[int, int]:
     return z & 0xFFFFFFFF, z >> 32
 
 
-def _check_closure(terms: np.ndarray, batch_photons: int):
-    """Emitted units must equal the sum of the other terms exactly (up to float64 rounding)."""
+def _check_closure(terms: np.ndarray, batch_photons: int, *, device: str = "", max_depth: int | None = None):
+    """Emitted units must equal the sum of the other terms exactly (up to float64 rounding);
+    otherwise a RuntimeError says what can have opened the ledger and what helps."""
     emitted = terms[0]
-    residual = np.abs(emitted - terms[1:].sum(axis=0))
+    shortfall = emitted - terms[1:].sum(axis=0)
+    residual = np.abs(shortfall)
     scale = max(float(emitted.sum()), 1.0)
     if float(residual.max(initial=0.0)) > 1e-12 * scale + 64.0:
-        raise RuntimeError(
-            f"energy ledger of a batch of {batch_photons} photons does not close "
-            f"(residual {residual.max():.6g} of {scale:.6g} units): a 64-bit tally overflowed; "
-            "lower dispatch_photons/raise batches")
+        raise RuntimeError(f"energy ledger of a batch of {batch_photons} photons does not close "
+                           f"(residual {residual.max():.6g} of {scale:.6g} units): "
+                           + _open_ledger_cause(float(shortfall.max(initial=0.0)), scale, device, max_depth))
+
+
+def _open_ledger_cause(shortfall: float, emitted: float, device: str, max_depth) -> str:
+    """Why a batch's tallies do not add up to what it emitted, and what helps. A photon stopped
+    mid-path takes what it carried with it: a shortfall of at most the emitted power. A 64-bit
+    tally that wrapped loses 2^64 units, more than a batch emits (at most 2^58, core/settings.py)."""
+    depth = f"max_depth {max_depth}" if max_depth is not None else "max_depth"
+    shorten = "Russian roulette (roulette=0.01, say) or a min_power cut, so that paths end sooner"
+    if shortfall > emitted:
+        return ("a 64-bit tally overflowed (the shortfall exceeds all the power the batch emitted): "
+                "raise batches, so that each batch traces fewer photons")
+    if shortfall <= 0.0:
+        return (f"the tallies exceed the power emitted: {device or 'the device that traced it'} "
+                "computed wrongly; trace on another device or driver")
+    if "llvmpipe" in device:
+        return (f"photons were cut off mid-path. {device.split(' | ')[0]}, Mesa's software renderer, ends a "
+                "shader invocation after 65 535 loop iterations in all (BVH traversal steps and bounces "
+                f"together: about 2000-3000 ray segments), and paths of up to {depth} interactions "
+                f"ran longer. What helps: a max_depth up to {LLVMPIPE_SAFE_DEPTH}, {shorten}, or a "
+                "hardware GPU, which has no such limit")
+    return (f"photons were lost mid-path on {device or 'the device that traced it'}: its driver ended "
+            f"shader invocations before their paths were done (a loop or time limit). What helps: a "
+            f"lower max_depth (now {max_depth if max_depth is not None else '?'}), or {shorten}")

@@ -2,8 +2,10 @@
 
 In the UI the trace is modal: a window timer runs batches for about 0.1 s per tick, so Blender
 stays responsive; the status bar shows progress, the current error and the time left, and Esc
-cancels (nothing is written). In background mode and from scripts ``bpy.ops.greenflux.trace()``
-runs to completion. Nothing in the .blend changes until the trace has finished.
+cancels (nothing is written). A trace that the last one's speed projects above a few minutes
+(bridge.trace_outlook) asks first; one that turns out long once it runs says so in a warning.
+In background mode and from scripts ``bpy.ops.greenflux.trace()`` runs to completion without
+asking. Nothing in the .blend changes until the trace has finished.
 """
 
 from __future__ import annotations
@@ -12,18 +14,22 @@ import math
 import time
 
 import bpy
+from bpy.props import BoolProperty
 
 from ..bridge.charts import store_results
 from ..bridge.components import trace_job
 from ..bridge.export import export_scene, settings_from_props
 from ..bridge.results import clear_results, false_colour, load_document, store_legend, \
     traced_meshes
+from ..bridge.trace_outlook import outlook
 from ..core.errors import GreenFluxError
+from ..gpu.estimate import LONG_TRACE_S
 
 TIMER_STEP_S = 0.05
 BATCH_BUDGET_S = 0.1
-# Engine failures worth a report: bad input, no GL context (GreenFluxError), and the tracer's own
-# RuntimeError for a tally overflow (its message says what to change).
+# Engine failures worth a report: bad input or a trace too large for memory, no GL context
+# (GreenFluxError), and the tracer's own RuntimeError for an open energy ledger (its message
+# says what to change).
 ENGINE_ERRORS = (GreenFluxError, RuntimeError)
 
 
@@ -46,6 +52,7 @@ class TraceRun:
         self.exp = export_scene(depsgraph, bl_scene)
         self.job = trace_job(self.exp.scene, settings_from_props(bl_scene.greenflux), self.exp.components)
         self.t_start = time.perf_counter()
+        self._noticed = False  # long_trace_notice said its line
 
     @property
     def done(self) -> bool:
@@ -58,6 +65,17 @@ class TraceRun:
             self.job.run_batch()
             if budget_s is not None and time.perf_counter() - t0 >= budget_s:
                 break
+
+    def long_trace_notice(self) -> str | None:
+        """Once, when the speed measured projects the run above a few minutes: a warning line."""
+        if self._noticed or not self.job.trace_s:
+            return None
+        projected = self.job.trace_s + self.job.estimated_seconds_left()
+        if not math.isfinite(projected) or projected <= LONG_TRACE_S:
+            return None
+        self._noticed = True
+        return (f"GreenFlux: this trace is projected to take about {_duration(projected)} at the speed measured; "
+                "Esc cancels (fewer photons, a target error or a time limit shorten it)")
 
     def status_text(self) -> str:
         """E.g. "GreenFlux: 37 % · error 0.42 % · ETA 12 s"."""
@@ -117,6 +135,10 @@ class GREENFLUX_OT_trace(bpy.types.Operator):
 
     _running = False  # one modal trace at a time: the GL context and the results are shared
 
+    # Set by invoke before it asks about a long trace: the confirmation then runs execute(),
+    # which starts the modal trace as invoke would have.
+    asked: BoolProperty(default=False, options={"HIDDEN", "SKIP_SAVE"})
+
     @classmethod
     def poll(cls, context):
         if context.scene is None or getattr(context.scene, "greenflux", None) is None:
@@ -150,6 +172,8 @@ class GREENFLUX_OT_trace(bpy.types.Operator):
         return {"FINISHED"}
 
     def execute(self, context):
+        if self.asked and context.window is not None and not bpy.app.background:
+            return self._start_modal(context)
         run = self._prepare(context)
         if run is None:
             return {"CANCELLED"}
@@ -165,6 +189,14 @@ class GREENFLUX_OT_trace(bpy.types.Operator):
     def invoke(self, context, event):
         if bpy.app.background or context.window is None:
             return self.execute(context)
+        question = long_trace_question(context.scene)
+        if question is not None:
+            self.asked = True
+            return context.window_manager.invoke_confirm(self, event, title="Long Trace", message=question,
+                                                         confirm_text="Trace", icon="WARNING")
+        return self._start_modal(context)
+
+    def _start_modal(self, context):
         self._run = self._prepare(context)
         if self._run is None:
             return {"CANCELLED"}
@@ -197,6 +229,9 @@ class GREENFLUX_OT_trace(bpy.types.Operator):
             self._stop(context)
             self.report({"ERROR"}, f"GreenFlux: {exc}")
             return {"CANCELLED"}
+        notice = run.long_trace_notice()
+        if notice is not None:
+            self.report({"WARNING"}, notice)
         if not run.done:
             context.window_manager.progress_update(100 * run.job.progress)
             context.workspace.status_text_set(run.status_text())
@@ -208,6 +243,21 @@ class GREENFLUX_OT_trace(bpy.types.Operator):
         """Blender calls this when it ends the modal run itself (window closed, file loaded)."""
         self._run.cancel()
         self._stop(context)
+
+
+def long_trace_question(bl_scene) -> str | None:
+    """What to ask before a trace that the last trace's speed projects above a few minutes
+    (bridge.trace_outlook), or None to trace without asking."""
+    props = bl_scene.greenflux
+    try:
+        document = load_document(bl_scene)
+    except ValueError:  # an unreadable stored result (the results panel says so): no guide
+        document = None
+    seen = outlook(document, int(props.photons), props.use_target_error, float(props.time_limit_s))
+    if seen is None or not seen.long:
+        return None
+    return (f"{seen.lines()[0]}. Trace anyway? Fewer photons, a target error or a time limit shorten it; "
+            "Esc cancels a running trace.")
 
 
 def _viewports(context):

@@ -2,9 +2,11 @@
 
 import bpy
 
+from ..bridge.trace_outlook import outlook
 from ..core.errors import InputError
 from ..core.spectrum import SpectralGrid
 from .base import PropertiesPanel, draw_problem, draw_subsection, property_split
+from .result_summary import parse_result
 
 TRACE_OPERATOR = "greenflux.trace"
 
@@ -33,6 +35,26 @@ def draw_trace_button(layout, props=None):
     row = layout.row()
     row.scale_y = 1.5
     row.operator(TRACE_OPERATOR, text="Trace", icon="LIGHT_SUN")
+    if props is not None:
+        draw_trace_estimate(layout, props)
+
+
+def trace_estimate(props):
+    """``(lines, long)``: the next trace's time at the last trace's speed and the memory that
+    trace used (bridge.trace_outlook), from the stored result parsed once per text."""
+    document, _ = parse_result(props.result_json)
+    seen = outlook(document, int(props.photons), props.use_target_error, float(props.time_limit_s))
+    if seen is None:
+        return ["Time and memory: the first trace measures them"], False
+    return seen.lines() + (["Trace will ask before this long trace"] if seen.long else []), seen.long
+
+
+def draw_trace_estimate(layout, props):
+    lines, long = trace_estimate(props)
+    col = layout.column(align=True)
+    col.alert = long
+    for i, line in enumerate(lines):
+        col.label(text=line, icon=("ERROR" if long else "TIME") if i == 0 else "BLANK1")
 
 
 def photons_label(props) -> str:

@@ -127,3 +127,32 @@ def test_no_usable_gl_context():
         create_context("osmesa", library="/nonexistent/libOSMesa.so.8")
     with pytest.raises(gf.GLContextError, match="unknown GL backend"):
         create_context("vulkan")
+
+
+INTEGER_SETTINGS = {"photons": 2_000, "max_depth": 12, "seed": 7, "batches": 8, "dispatch_photons": 4_096}
+
+
+@pytest.mark.parametrize("field", INTEGER_SETTINGS)
+@pytest.mark.parametrize("kind", [np.int64, np.int32, np.uint16, float, np.float64])
+def test_integer_settings_take_any_integral_number(field, kind):
+    """numpy integers and integral floats (1e4, 20000.0) are the integers they hold (issue 12
+    item 8: photons=np.int64(20000) was refused while photons=1e4 passed)."""
+    given = gf.TraceSettings.make(**{**INTEGER_SETTINGS, field: kind(INTEGER_SETTINGS[field])})
+    plain = gf.TraceSettings.make(**INTEGER_SETTINGS)
+    assert given == plain and type(getattr(given, field)) is int
+
+
+@pytest.mark.parametrize("field", INTEGER_SETTINGS)
+@pytest.mark.parametrize("value", [1.5, np.float32(2.5), True, np.bool_(True), "100", float("nan"), float("inf"), None])
+def test_integer_settings_refuse_what_is_not_an_integral_number(field, value):
+    if field == "photons" and value is None:  # None is photons' documented default
+        return
+    with pytest.raises(gf.InputError, match=rf"^{field} must be an integer, got "):
+        gf.trace(plane_scene(), **{**INTEGER_SETTINGS, field: value}, context=NoContext())
+
+
+def test_real_settings_take_numpy_scalars():
+    s = gf.TraceSettings.make(photons=2_000, roulette=np.float32(0.25), target_error=np.float32(0.5),
+                              time_limit=np.int64(60))
+    assert (s.roulette, s.target_error, s.time_limit) == (0.25, 0.5, 60.0)
+    assert all(type(x) is float for x in (s.roulette, s.target_error, s.time_limit))

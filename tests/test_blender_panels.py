@@ -319,6 +319,26 @@ def test_light_model_panel_draws_each_cutoff_and_scope(blender, panels, cutoff, 
     assert ("Choose the collection to trace" in rec.text()) == (scope == "COLLECTION")
 
 
+def test_light_model_panel_shows_the_estimate_beside_the_trace_button(blender, panels):
+    """Before any trace the line says the first one measures time and memory; after one, the
+    next trace's time at its speed (rough) and the memory it used, red with a note that Trace
+    will ask when that time is above a few minutes (the result is parsed once per text)."""
+    props = blender.context.scene.greenflux
+    rec = draw(blender, panels.light_model.GREENFLUX_PT_light_model, context_for(blender))
+    assert "Time and memory: the first trace measures them" in rec.text()
+    last = {"objects": {}, "photons": 100_000, "timings": {"trace_s": 20.0},
+            "memory": {"total": 3 * 2**20, "host_total": 5 * 2**30, "host_statistics": 4 * 2**30}}
+    props.result_json, props.photons = json.dumps(last), 1_000_000
+    lines, long = panels.light_model.trace_estimate(props)
+    assert lines == ["≈ 3.33 min at the last trace's 5e+03 photons/s (rough)", "Last trace used GPU 3.0 MiB, host 5.00 GiB"]
+    assert not long
+    props.photons = 10_000_000
+    rec = draw(blender, panels.light_model.GREENFLUX_PT_light_model, context_for(blender))
+    assert "≈ 33.3 min at the last trace's 5e+03 photons/s (rough)" in rec.text()
+    assert "Trace will ask before this long trace" in rec.text()
+    assert rec.operators[0] == "greenflux.trace"
+
+
 @pytest.mark.parametrize("name", ("preview", "design", "final"))
 def test_trace_presets_set_the_light_model(blender, name):
     """The study's presets (core/trace_presets.py) land in scene.greenflux, and the exported

@@ -316,3 +316,48 @@ def test_per_face_results_that_do_not_fit_the_mesh_are_kept_as_totals_with_a_war
     for name in ("'Ground'", "'Bench/Leaf#0'"):
         assert any(name in w and "not written" in w for w in document["warnings"]), document["warnings"]
     _no_greenflux_attributes(bpy)
+
+
+def test_the_last_trace_estimates_the_next_and_a_long_one_asks_first(blender, monkeypatch):
+    """After a trace the stored result holds its GPU and host memory and its speed; the Trace
+    operator asks before a trace that speed projects above a few minutes (invoke_confirm; a
+    background session, which has no window, never asks), and a running trace that turns out
+    long says so once."""
+    from greenflux.operators import trace as trace_operator
+
+    bpy = blender
+    scene = bpy.context.scene
+    scene.greenflux.photons = 10_000
+    _black_plane(bpy)
+    _point_light(bpy)
+    assert bpy.ops.greenflux.trace() == {"FINISHED"}
+    document = json.loads(scene.greenflux.result_json)
+    assert document["memory"]["total"] > 0 and document["memory"]["host_total"] > 0
+    assert document["memory"]["host_statistics"] > 0 and document["memory"]["face_tallies"] == 64 * 8
+    # A last trace of 10 000 photons in 100 s (100 photons/s): 10^4 photons ≈ 100 s, no question;
+    # 10^6 ≈ 2.8 h asks, a target-error run "up to", a 60 s time limit does not ask.
+    document["timings"]["trace_s"] = 100.0
+    scene.greenflux.result_json = json.dumps(document)
+    assert trace_operator.long_trace_question(scene) is None
+    assert bpy.ops.greenflux.trace.get_rna_type().properties["asked"].is_hidden  # set by invoke before asking
+    scene.greenflux.photons = 1_000_000
+    question = trace_operator.long_trace_question(scene)
+    assert question.startswith("≈ 2.78 h at the last trace's 1e+02 photons/s (rough). Trace anyway?")
+    scene.greenflux.use_target_error = True
+    assert trace_operator.long_trace_question(scene).startswith("up to 2.78 h")
+    scene.greenflux.time_limit_s = 60.0
+    assert trace_operator.long_trace_question(scene) is None
+    # The running trace's own notice, once (any projection is "long" with the threshold at 0 s).
+    monkeypatch.setattr(trace_operator, "LONG_TRACE_S", 0.0)
+    scene.greenflux.use_target_error, scene.greenflux.time_limit_s, scene.greenflux.photons = False, 0.0, PHOTONS
+    run = trace_operator.TraceRun(bpy.context.evaluated_depsgraph_get(), scene)
+    try:
+        assert run.long_trace_notice() is None  # nothing measured yet
+        run.step(budget_s=0.0)
+        notice = run.long_trace_notice()
+        assert re.match(r"GreenFlux: this trace is projected to take about [\d.]+ (s|min) at the speed measured; "
+                        r"Esc cancels", notice), notice
+        run.step(budget_s=0.0)
+        assert run.long_trace_notice() is None
+    finally:
+        run.cancel()

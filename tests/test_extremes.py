@@ -15,7 +15,7 @@ from scipy import stats
 
 import greenflux as gf
 from greenflux.core.batch_stats import BatchStatistics
-from greenflux.core.geometry import GeometryWarning, triangle_areas_m2, triangle_solid_angle_sr
+from greenflux.core.geometry import GeometryWarning, triangle_areas_m2, triangle_solid_angle_sr, zero_area_faces
 from greenflux.core.result import TraceResult
 from greenflux.core.settings import MAX_BATCH_PHOTONS, TraceSettings
 from greenflux.gpu.context import describe
@@ -361,11 +361,41 @@ def test_paths_beyond_llvmpipe_s_loop_limit_fail_loudly(gl):
     the batch's exact ledger check then refuses the result instead of returning it. On a device
     without that limit the ledger closes and nothing escapes the closed box."""
     if "llvmpipe" in describe(gl):
-        with pytest.raises(RuntimeError, match="does not close"), pytest.warns(RuntimeWarning, match="llvmpipe"):
+        # The refusal names the cause (the driver's loop limit, not a tally overflow) and what helps.
+        with pytest.raises(RuntimeError, match="does not close") as refused, \
+                pytest.warns(RuntimeWarning, match="llvmpipe"):
             gf.trace(_white_box(), photons=640, seed=12, max_depth=10_000, batches=4)
+        message = str(refused.value)
+        assert "65 535 loop iterations" in message and "max_depth 10000" in message
+        assert "roulette=" in message and "max_depth up to 1000" in message and "GPU" in message
+        assert "overflow" not in message and "dispatch_photons" not in message
         return
     res = gf.trace(_white_box(), photons=640, seed=12, max_depth=10_000, batches=4)
     assert res.ledger_residual() < 1e-12 and res.ledger["escaped"] <= 1e-7 * 10.0
+
+
+def _open_ledger(emitted, lost):
+    """Ledger terms of one channel: ``emitted`` units, all absorbed except ``lost``."""
+    return np.array([emitted, emitted - lost, 0.0, 0.0, 0.0, 0.0, 0.0])[:, None]
+
+
+def test_an_open_ledger_is_explained_by_what_can_cause_it():
+    """A batch whose tallies fall short of what it emitted lost photons mid-path: on llvmpipe the
+    message names its loop limit and the settings that shorten paths; elsewhere it names the
+    device and the same remedies. Only a shortfall beyond all emitted power can be a wrapped
+    64-bit tally (2^64 units), and only that message says to raise batches."""
+    emitted = 1000.0 * UNITS_PER_PHOTON
+    with pytest.raises(RuntimeError, match="does not close") as cut:
+        _check_closure(_open_ledger(emitted, 0.3 * emitted), 1000, device="llvmpipe (LLVM 15.0.6, 256 bits) | 4.5",
+                       max_depth=5000)
+    assert "loop iterations" in str(cut.value) and "max_depth 5000" in str(cut.value)
+    assert "overflow" not in str(cut.value)
+    with pytest.raises(RuntimeError, match="does not close") as gpu:
+        _check_closure(_open_ledger(emitted, 0.3 * emitted), 1000, device="NVIDIA H100 | 4.6.0", max_depth=50)
+    assert "NVIDIA H100" in str(gpu.value) and "roulette=" in str(gpu.value) and "loop iterations" not in str(gpu.value)
+    with pytest.raises(RuntimeError, match="does not close") as wrapped:
+        _check_closure(_open_ledger(emitted, 2.0**64), 1000, device="NVIDIA H100 | 4.6.0", max_depth=50)
+    assert "overflow" in str(wrapped.value) and "raise batches" in str(wrapped.value)
 
 
 # -- awkward geometry ---------------------------------------------------------------------------
@@ -464,6 +494,36 @@ def test_zero_area_triangles_warn_absorb_nothing_and_spoil_nothing(gl):
                  clean.total("plane", per_face=True), clean.total_stderr("plane", per_face=True)))
 
 
+def test_a_needle_face_with_a_vertex_at_1e20_m_is_not_zero_area(gl):
+    """A face 1 m wide whose third vertex lies 1e20 m away has an area of 5e19 m²: a needle, not a
+    degenerate face (issue 12 item 8: it was reported as zero-area, as its area is small next to
+    its longest edge squared, and said to absorb nothing although it does). A face is zero-area
+    when its float32 edges, as the GPU stores them, are parallel: repeated or collinear vertices,
+    which are still reported. Traced under a point lamp, the needle absorbs at least the lamp's
+    share of its solid angle."""
+    needle = np.array([[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1e20, 0.0]]])
+    cap = np.array([[[0.0, 0.0, 0.0], [1e20, 0.0, 0.0], [5e19, 1.0, 0.0]]])  # 1 m high, 1e20 m long
+    assert len(zero_area_faces(np.concatenate([needle, cap]))) == 0
+    assert triangle_areas_m2(needle)[0] == pytest.approx(5e19, rel=1e-15)
+    flat = np.array([[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0]],      # collinear
+                     [[0.0, 0.0, 0.0], [1e20, 0.0, 0.0], [1e20, 0.0, 0.0]],    # a repeated far vertex
+                     [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [2.0, 1e-50, 0.0]],    # collinear in float32
+                     [[0.0, 0.0, 0.0], [1e-16, 0.0, 0.0], [0.0, 1e-16, 0.0]],  # too small to be hit
+                     [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [2.0, 1e-20, 0.0]]])   # 5e-21 m²: a face
+    assert list(zero_area_faces(flat)) == [0, 1, 2, 3]
+    scene = gf.Scene()
+    scene.add_mesh("needle", needle[0], [[0, 1, 2]], BLACK)
+    lamp = (0.3, 0.0, 1.0)  # on the recentred float32 grid of the needle's own coordinates
+    scene.add_lamp(gf.PointLamp(lamp, power=10.0))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", GeometryWarning)
+        res = gf.trace(scene, photons=20_000, seed=19)
+    share = 10.0 * triangle_solid_angle_sr(needle, lamp)[0] / (4 * np.pi)
+    # At least: the shader widens a face by 1e-5 of its barycentric range, 1e15 m along this one
+    # (shaders/bvh.glsl BARY_EPS), so it also takes some light that passes just beside it.
+    assert res.total("needle") >= share - 4.0 * res.total_stderr("needle") > 0.0
+
+
 def test_lamp_inside_a_closed_black_sphere_loses_nothing(gl):
     """A point lamp 10 µm inside the wall of a coarse closed black sphere (80 faces, radius 1 m):
     absorbed equals emitted exactly, nothing escapes, each face gets P Ω / 4π."""
@@ -501,3 +561,32 @@ def test_results_scale_linearly_from_1e_9_to_1e6_watts(gl):
                                        rtol=1e-9, atol=0)
         for term, value in one.ledger.items():
             assert res.ledger[term] == pytest.approx(power * value, rel=1e-13, abs=1e-300)
+
+
+def test_standard_errors_scale_with_power_from_1e_minus_200_to_1e200_watts(gl):
+    """At 1e200 W the squared batch deviations (1e400) overflowed and every standard error was
+    NaN, at 1e-200 W they underflowed to 0 (issue 12 item 8). The variance is accumulated in units
+    of the emitted power, so the errors are the 1 W errors times the power, finite and non-zero."""
+    results = {}
+    for power in (1.0, 1e200, 1e-200):
+        scene = _bench_scene((0.0, 0.0, 0.0))
+        scene.lamps[0].power = power
+        results[power] = gf.trace(scene, photons=20_000, seed=18)
+    one = results[1.0]
+    assert one.total_stderr("bench") > 0.0
+    for power in (1e200, 1e-200):
+        res = results[power]
+        for name in ("ground", "bench"):
+            np.testing.assert_allclose(res.total_stderr(name), power * one.total_stderr(name), rtol=1e-9, atol=0)
+            np.testing.assert_allclose(res.stderr(name, per_face=True), power * one.stderr(name, per_face=True),
+                                       rtol=1e-9, atol=0)
+        for term, err in one.ledger_stderr.items():
+            assert res.ledger_stderr[term] == pytest.approx(power * err, rel=1e-9, abs=0)
+    # Light components add their variances (core/result_sum.py): the sum's error too stays finite.
+    scene = _bench_scene((0.0, 0.0, 0.0))
+    scene.lamps[0].power = 1e200
+    scene.add_lamp(gf.PointLamp((1.0, -0.3, 2.0), power=1e200, name="second"))
+    split = gf.trace(scene, photons=20_000, seed=18, components="lamps")
+    parts = [split.components[name].total_stderr("bench") for name in split.components]
+    assert split.total_stderr("bench") == pytest.approx(float(np.hypot(*parts)), rel=1e-12)
+    assert 0.0 < split.total_stderr("bench") < np.inf

@@ -232,7 +232,7 @@ def test_cli_run_with_a_target_writes_how_it_ended(blender, tmp_path):
     doc = json.loads((out / "results.json").read_text(encoding="utf-8"))
     assert doc["target_met"] is True and doc["stop_reason"] == "target" and doc["rel_error"] <= 0.01
     assert doc["photons"] < 2**21 and doc["target"]["target_error"] == 0.01
-    assert doc["memory_bytes"]["face_tallies"] > 0 and doc["features"]["HAS_FACE_TALLY"] is True
+    assert doc["memory_bytes"]["gpu"]["face_tallies"] > 0 and doc["memory_bytes"]["host"]["total"] > 0 and doc["features"]["HAS_FACE_TALLY"] is True
     assert doc["objects"][PLANE]["absorbed_stderr_w"] <= 0.01 * doc["objects"][PLANE]["absorbed_w"]
     bad = _run_cli(blend, "--target-error", 0, "--out", tmp_path / "bad")
     assert bad.returncode == 2 and "--target-error" in bad.stderr and not (tmp_path / "bad").exists()
