@@ -4,7 +4,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: venv demo test bench bench-peers gpu-bench study sweep-example extension clean
+.PHONY: venv demo test test-core test-gpu test-blender bench bench-peers gpu-bench study sweep-example extension clean
 
 venv: $(STAMP)
 
@@ -24,6 +24,10 @@ demo: $(STAMP)
 
 test: $(STAMP)
 	$(PY) -m pytest -q
+
+# One room of the suite: tests/core (pure: no GL context, no Blender), tests/gpu, tests/blender.
+test-core test-gpu test-blender: $(STAMP)
+	$(PY) -m pytest -q tests/$(@:test-%=%)
 
 bench: $(STAMP)
 	$(PY) -m greenflux bench

@@ -4,7 +4,7 @@ Enabling the extension must not wait for colour-science, SciPy, matplotlib or mo
 imports the package to call ``register()``, and only a trace, a chart or a preset's spectrum needs
 them. The package states where each public name lives; the defining module is imported the first
 time the name is looked up, and the object is then stored on the package, so ``gf.Material`` and
-``from greenflux import Material`` give the very object of ``greenflux.core.material``.
+``from greenflux import Material`` give the very object of ``greenflux.core.optics.material``.
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ import importlib
 
 def lazy_attributes(package: str, namespace: dict, exports: dict[str, tuple[str, ...]]):
     """``(__getattr__, __dir__)`` for the package ``package`` whose globals are ``namespace``:
-    ``exports`` maps a module (relative to the package, as ``".core.material"``) to the public
+    ``exports`` maps a module (relative to the package, as ``".core.optics.material"``) to the public
     names it defines."""
     where = {name: module for module, names in exports.items() for name in names}
 

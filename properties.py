@@ -18,7 +18,7 @@ import bpy
 from bpy.props import (BoolProperty, EnumProperty, FloatProperty, IntProperty, PointerProperty,
                        StringProperty)
 
-from .core.prospect import PARAMETER_RANGES, ProspectParameters
+from .core.optics.prospect import PARAMETER_RANGES, ProspectParameters
 from .properties_daylight import GreenFluxDaylightSettings
 from .registry import register_classes, unregister_classes
 
@@ -48,7 +48,7 @@ _ENUM_ITEMS: dict[str, list] = {}  # Blender needs Python to keep dynamic enum s
 
 def _lamp_presets(self, context):
     if "lamp" not in _ENUM_ITEMS:
-        from .core.spectrum_presets import lamp_spectrum_names
+        from .core.spectra.spectrum_presets import lamp_spectrum_names
         _ENUM_ITEMS["lamp"] = [(n, n, "") for n in lamp_spectrum_names()]
     return _ENUM_ITEMS["lamp"]
 
@@ -71,7 +71,7 @@ def _luminaire_presets(self, context):
 
 
 def _leaf_presets(self, context):
-    from .core.leaf_presets import leaf_presets
+    from .core.optics.leaf_presets import leaf_presets
     return _library_items("leaf", leaf_presets, "generic_c3", "PROSPECT-D leaf of the GreenFlux leaf library")
 
 
@@ -98,7 +98,7 @@ def _prospect_property(trait, name, description, precision=3):
 
 def _reflectance_presets(self, context):
     if "reflectance" not in _ENUM_ITEMS:
-        from .core.spectrum_presets import reflectance_names
+        from .core.spectra.spectrum_presets import reflectance_names
         _ENUM_ITEMS["reflectance"] = [(n, n, "ColorChecker patch (N. Ohta, via colour-science)")
                                       for n in reflectance_names()]
     return _ENUM_ITEMS["reflectance"]

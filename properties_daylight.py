@@ -1,8 +1,8 @@
 """The scene's daylight settings (``scene.greenflux.daylight``): a sun and a sky from place and time.
 
-The sun's position comes from the NREL SPA (core.solar_position) for latitude, longitude, local
+The sun's position comes from the NREL SPA (core.daylight.solar_position) for latitude, longitude, local
 date and time (at a UTC offset or in an IANA time zone) and the scene's north; the irradiance
-either from the Bird clear-sky model (core.clear_sky) or as given direct normal and diffuse
+either from the Bird clear-sky model (core.daylight.clear_sky) or as given direct normal and diffuse
 horizontal irradiance. The export (bridge.daylight) adds a SunLamp "sun" and a SkyLamp "sky".
 
 The ``computed_*`` figures and ``problem`` are written by the update callback whenever a setting
@@ -12,8 +12,8 @@ changes (bridge.daylight.refresh_daylight), so that the panel shows them without
 import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
 
-from .core.daylight import daylight_spectrum_names
-from .core.sky import SKY_MODELS
+from .core.daylight.daylight_spectra import daylight_spectrum_names
+from .core.daylight.sky import SKY_MODELS
 
 SKY_MODEL_NAMES = {"uniform": "Uniform", "cie_overcast": "CIE overcast (Moon & Spencer)",
                    "cie_type_12": "CIE type 12: clear sky", "cie_type_13": "CIE type 13: clear, polluted"}
@@ -29,7 +29,7 @@ def _sky_name(model):
 
 
 def _sky_items():
-    return tuple((m, _sky_name(m), f"Sky radiance model {m!r} (core.sky)") for m in SKY_MODELS)
+    return tuple((m, _sky_name(m), f"Sky radiance model {m!r} (core.daylight.sky)") for m in SKY_MODELS)
 
 
 def _spectrum_items():

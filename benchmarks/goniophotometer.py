@@ -15,9 +15,9 @@ import time
 import numpy as np
 
 from .. import Material, Scene, SpectralGrid, trace
-from ..core.geometry import triangle_midpoint_rule, triangle_solid_angle_sr
-from ..core.lamp_output import luminous_efficacy_lm_w
-from ..core.photometric_lamp import PhotometricLamp
+from ..core.geometry.triangles import triangle_midpoint_rule, triangle_solid_angle_sr
+from ..core.light.lamp_output import luminous_efficacy_lm_w
+from ..core.light.photometric_lamp import PhotometricLamp
 from ..scenes.primitives import icosphere
 from .report import machine_line, table
 
@@ -82,7 +82,7 @@ def measure(photometry, photon_counts, seed=1, spectrum=None, subdivisions=4):
 
 
 def run(photon_counts=(10**5, 10**6, 10**7, 10**8), preset="hps_1000w_reflector", plot=None) -> str:
-    from ..core.lamp_presets import lamp_preset
+    from ..core.light.lamp_presets import lamp_preset
     p = lamp_preset(preset)
     rows, peak, res = measure(p.photometry, photon_counts, spectrum=p.spectrum)
     out = [f"Virtual goniophotometer (paper Fig. 9-10): {preset}, black sphere of 5120 faces, r = 5 m;",

@@ -17,7 +17,7 @@ import time
 import numpy as np
 
 from .. import Material, PointLamp, Scene, trace
-from ..core.geometry import triangle_solid_angle_sr
+from ..core.geometry.triangles import triangle_solid_angle_sr
 from ..core.settings import MAX_DISPATCH_PHOTONS
 from ..scenes.paper import complex_scene
 from ..scenes.primitives import grid_plane, icosphere

@@ -4,8 +4,8 @@ comparison with GreenFlux runs where the peers are not installed (CI): tests/dat
     python -m greenflux.benchmarks.peer_reference      # record it again (needs requirements-bench.txt)
 
 The file keeps each engine's version and settings with its absorbed watts and 1σ errors per
-object (batch means over 16 batches, seed and photons as recorded); tests/test_peer_reference.py
-traces the same scene with GreenFlux and compares, and tests/test_peers.py records a fresh copy
+object (batch means over 16 batches, seed and photons as recorded); tests/gpu/test_peer_reference.py
+traces the same scene with GreenFlux and compares, and tests/core/test_peers.py records a fresh copy
 wherever the peers are installed and checks that it agrees with the stored one.
 """
 

@@ -22,7 +22,7 @@ def scene_arrays(scene):
     """(triangles (m, 3, 3) float64 m, object index of each triangle, object names, spot, R) of a
     scene lit by one hard-edged spot whose every surface is the same grey diffuse reflector R on
     both sides: the only kind of scene the peers' loops trace, so anything else is refused."""
-    from ..core.lamps import SpotLamp
+    from ..core.light.lamps import SpotLamp
 
     if len(scene.lamps) != 1 or not isinstance(scene.lamps[0], SpotLamp) or scene.lamps[0].soft_edge:
         raise ValueError("bench-peers needs one spot lamp without a soft edge")

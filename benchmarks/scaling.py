@@ -20,7 +20,7 @@ from datetime import datetime
 import numpy as np
 
 from .. import Material, Scene, SpotLamp, trace
-from ..core.daylight_lamps import sun_and_sky
+from ..core.daylight.daylight_lamps import sun_and_sky
 from ..scenes.hectare import hectare_scene
 from ..scenes.paper import complex_scene
 from ..scenes.primitives import grid_plane, icosphere

@@ -10,14 +10,14 @@ How each figure is measured, and why it is exact (not an estimate of something n
 
 - reaching the leaf: the lamp's emitted power per bucket (``ledger_spectral["emitted"]``). The
   cone is 79 mm in radius at the leaf, well inside it, and nothing stands between lamp and leaf,
-  so every photon's first hit is the leaf (tests/test_table1.py traces a black leaf: the halves
+  so every photon's first hit is the leaf (tests/gpu/test_table1.py traces a black leaf: the halves
   then absorb exactly 0 W).
 - absorbed: the leaf's own tally.
 - reflected, transmitted: the lower and upper halves' absorption. Black (R = T = 0) takes a
   photon's whole power in one deposit and the leaf is the only other surface, so every path is
   lamp → leaf → black wall: the lower half's integer tally is the sum of the power the leaf sent
   down, bit for bit, and the upward beam never enters it. (A one-sided sensor just below the leaf,
-  facing up, reads the same bit for bit; see the sensor tests in tests/test_table1.py.)
+  facing up, reads the same bit for bit; see the sensor tests in tests/gpu/test_table1.py.)
 
 The leaf's input R and T are the bucket means of its Material on the side the spot lights
 (:meth:`Material.bucket_optics`), as the tracer uses them. Wavelengths: 400-800 nm in the paper's
@@ -35,10 +35,10 @@ import numpy as np
 from scipy import stats
 
 from .. import Spectrum, trace
-from ..core.action_spectra import mccree_rqe
-from ..core.daylight import daylight_spectrum
-from ..core.leaf_presets import leaf_preset
-from ..core.result import TraceResult
+from ..core.plant.action_spectra import mccree_rqe
+from ..core.daylight.daylight_spectra import daylight_spectrum
+from ..core.optics.leaf_presets import leaf_preset
+from ..core.results.result import TraceResult
 from ..scenes.paper import shader_test_scene
 from .report import machine_line, table
 

@@ -1,6 +1,6 @@
 """The Blender side's bridge between bpy data and the bpy-free core.
 
-``export`` turns an evaluated depsgraph into a core :class:`~greenflux.core.scene.Scene`
+``export`` turns an evaluated depsgraph into a core :class:`~greenflux.core.geometry.scene.Scene`
 (with ``materials``, ``lights``/``luminaires``, ``sensors`` and ``daylight`` for the mappings it
 needs); ``components`` runs a trace split into light components batch by batch; ``results`` (with
 ``sensors`` and ``charts``) writes a core result back onto the meshes; ``previews`` draws a light's

@@ -2,7 +2,7 @@
 
 The results panel shows the active object's chart: ``obj["greenflux_chart"]`` names an Image
 datablock, never a file, and the PNG is packed, so the chart is saved with the .blend and travels
-with it. :func:`render_charts` draws the PNGs (core.report_files.write_chart) into a folder the
+with it. :func:`render_charts` draws the PNGs (core.results.report_files.write_chart) into a folder the
 caller owns and removes; :func:`attach_charts` loads, packs and names them. An instanced object
 gets its instance's chart only when it is instanced once: with several instances no one chart is
 the object's (its totals are summed in the panel).
@@ -14,7 +14,7 @@ import tempfile
 from pathlib import Path
 
 from ..core.errors import GreenFluxError
-from ..core.report_files import chart_file_names, write_chart
+from ..core.results.report_files import chart_file_names, write_chart
 
 CHART_PROPERTY = "greenflux_chart"   # custom property of an object: name of its chart image
 OWNER_PROPERTY = "greenflux_chart_of"  # custom property of a chart image: the object it shows

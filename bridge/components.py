@@ -3,7 +3,7 @@
 A daylight trace is split into "direct" (the sun), "diffuse" (the sky) and "lamps" (the scene's
 other lights), as ``gf.trace(..., components=...)`` does (gpu/component_trace.py): each group is
 traced on its own with photons in proportion to its share of the emitted power and its own seed,
-and the results are summed (core.result_sum), so ``result.components[name]`` holds each part and
+and the results are summed (core.results.result_sum), so ``result.components[name]`` holds each part and
 the result itself their sum. :class:`ComponentJob` does this one batch at a time, with
 :class:`~greenflux.gpu.tracer.TraceJob`'s interface, so that the modal operator can show progress
 and cancel; its parts keep the scene's sensors, which the engine's own split does not carry over.
@@ -15,8 +15,8 @@ from __future__ import annotations
 import math
 
 from ..core.errors import InputError
-from ..core.result_sum import sum_results
-from ..core.scene import Scene
+from ..core.results.result_sum import sum_results
+from ..core.geometry.scene import Scene
 from ..core.settings import MAX_SEED, TraceSettings
 from ..gpu.component_trace import lamp_groups
 from ..gpu.tracer import TraceJob

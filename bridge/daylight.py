@@ -1,10 +1,10 @@
 """The scene's daylight settings as core lamps: SunLamp "sun" and SkyLamp "sky" (bpy-free).
 
 ``props`` is ``scene.greenflux.daylight`` (properties_daylight) or anything with its fields. The
-sun's position is the NREL SPA's (core.solar_position, refracted, topocentric) at the local date
+sun's position is the NREL SPA's (core.daylight.solar_position, refracted, topocentric) at the local date
 and time; its direction in the scene follows ``north_deg`` (angle of geographic north from the
-scene's +Y axis, counter-clockwise seen from above; core.solar_position.enu_to_scene). Irradiance:
-Bird & Hulstrom's clear sky (core.clear_sky) for that zenith and date, or the given DNI and DHI.
+scene's +Y axis, counter-clockwise seen from above; core.daylight.solar_position.enu_to_scene). Irradiance:
+Bird & Hulstrom's clear sky (core.daylight.clear_sky) for that zenith and date, or the given DNI and DHI.
 Both are broadband (the whole solar spectrum): each lamp's power is over its whole spectrum (ASTM
 G173 direct and diffuse by default, 280-4000 nm), of which the traced range is emitted.
 
@@ -18,12 +18,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..core.clear_sky import bird_clear_sky
-from ..core.daylight import daylight_spectrum
+from ..core.daylight.clear_sky import bird_clear_sky
+from ..core.daylight.daylight_spectra import daylight_spectrum
 from ..core.errors import InputError
-from ..core.lamps import SunLamp
-from ..core.sky_lamp import SkyLamp
-from ..core.solar_position import solar_position, sun_direction_scene
+from ..core.light.lamps import SunLamp
+from ..core.daylight.sky_lamp import SkyLamp
+from ..core.daylight.solar_position import solar_position, sun_direction_scene
 from . import ExportError, typed
 
 SUN_NAME, SKY_NAME = "sun", "sky"

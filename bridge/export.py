@@ -24,8 +24,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..core.errors import InputError
-from ..core.scene import Scene
-from ..core.spectrum import SpectralGrid
+from ..core.geometry.scene import Scene
+from ..core.spectra.spectrum import SpectralGrid
 from . import ExportError, typed
 from .daylight import SKY_NAME, SUN_NAME, daylight_components, daylight_lamps
 from .lights import lamp_from_light

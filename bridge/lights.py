@@ -15,7 +15,7 @@ Strength as W/m² normal to the beam), RADIANT uses ``power_w``, PHOTON ``photon
 lamps other than suns also: LUMINOUS (lm), PPF (µmol/s, 400-700 nm), ELECTRICAL (W × µmol/J),
 PRESET (the lamp preset's rating) and, for measured distributions, TABLE (the file's absolute
 candela); for Blender's own shapes these are converted to radiant W over the light's spectrum
-(core.lamp_output).
+(core.light.lamp_output).
 
 Spectrum (``spectrum_source``): PRESET (named spectra; equal energy by default), FILE (CSV) or
 LAMP (the lamp preset's).
@@ -28,10 +28,10 @@ import math
 import numpy as np
 
 from ..core.errors import InputError
-from ..core.lamp_output import radiant_power_w
-from ..core.lamps import AreaLamp, Lamp, PointLamp, SpotLamp, SunLamp
-from ..core.spectrum import Spectrum
-from ..core.spectrum_presets import EQUAL_ENERGY, lamp_spectrum
+from ..core.light.lamp_output import radiant_power_w
+from ..core.light.lamps import AreaLamp, Lamp, PointLamp, SpotLamp, SunLamp
+from ..core.spectra.spectrum import Spectrum
+from ..core.spectra.spectrum_presets import EQUAL_ENERGY, lamp_spectrum
 from . import ExportError, typed
 from .luminaires import luminaire_preset, photometric_lamp, photometry_of
 

@@ -1,7 +1,7 @@
 """Blender lights with a measured distribution: photometry from the lamp library or an IES/LDT file.
 
 A point, spot or area light whose ``light.greenflux.distribution`` is PRESET or FILE becomes a
-core :class:`~greenflux.core.photometric_lamp.PhotometricLamp` at the light's world position,
+core :class:`~greenflux.core.light.photometric_lamp.PhotometricLamp` at the light's world position,
 turned by the rotation of its world matrix (scale, and any shear, removed). Blender lights shine
 along their local −Z, so the luminaire's nadir (γ = 0, photometric −z) is the light's local −Z
 axis; C0 (photometric +x) is the light's local +X and C90 its local +Y. An unrotated light thus
@@ -18,15 +18,15 @@ from __future__ import annotations
 import numpy as np
 
 from ..core.errors import InputError
-from ..core.photometric_lamp import PhotometricLamp
-from ..core.photometry_files import read_photometry
+from ..core.light.photometric_lamp import PhotometricLamp
+from ..core.light.photometry_files import read_photometry
 from . import ExportError
 
 
 def luminaire_preset_names() -> list[str]:
-    """Names of the lamp library's luminaires (core.lamp_presets), or none while it is missing."""
+    """Names of the lamp library's luminaires (core.light.lamp_presets), or none while it is missing."""
     try:
-        from ..core.lamp_presets import lamp_presets
+        from ..core.light.lamp_presets import lamp_presets
     except ImportError:
         return []
     try:
@@ -38,9 +38,9 @@ def luminaire_preset_names() -> list[str]:
 def luminaire_preset(name, owner):
     """The lamp preset ``name``; ExportError naming ``owner`` (e.g. "light 'Lamp'") otherwise."""
     try:
-        from ..core.lamp_presets import lamp_preset
+        from ..core.light.lamp_presets import lamp_preset
     except ImportError:
-        raise ExportError(f"{owner}: the GreenFlux lamp library (core.lamp_presets) is not installed") from None
+        raise ExportError(f"{owner}: the GreenFlux lamp library (core.light.lamp_presets) is not installed") from None
     if not name:
         raise ExportError(f"{owner}: uses a lamp preset but none is chosen")
     try:

@@ -12,9 +12,9 @@ from __future__ import annotations
 import bpy
 
 from ..core.errors import InputError
-from ..core.material import Material
-from ..core.spectrum_io import read_spectrum_csv
-from ..core.spectrum_presets import reflectance as reflectance_preset
+from ..core.optics.material import Material
+from ..core.spectra.spectrum_io import read_spectrum_csv
+from ..core.spectra.spectrum_presets import reflectance as reflectance_preset
 from . import ExportError, typed
 from .optics import leaf_optics
 

@@ -1,8 +1,8 @@
 """Leaf optics of a material's settings, and their chart (bpy-free).
 
-``material.greenflux.source`` LEAF takes a leaf of the library (core.leaf_presets), PROSPECT the
+``material.greenflux.source`` LEAF takes a leaf of the library (core.optics.leaf_presets), PROSPECT the
 seven PROSPECT-D traits set on the material (``prospect_n`` ... ``prospect_cm``; Féret et al.
-2017, core.prospect). Both are extended below 400 nm with the 400 nm values (as the leaf library's
+2017, core.optics.prospect). Both are extended below 400 nm with the 400 nm values (as the leaf library's
 materials are), so that a trace from 300 nm does not see a black leaf in the UV. The chart shows
 reflectance, transmittance and absorptance over 300-1000 nm with the PAR band marked.
 """
@@ -14,8 +14,8 @@ from pathlib import Path
 import numpy as np
 
 from ..core.errors import InputError
-from ..core.leaf_presets import leaf_preset
-from ..core.prospect import ProspectParameters, prospect_d
+from ..core.optics.leaf_presets import leaf_preset
+from ..core.optics.prospect import ProspectParameters, prospect_d
 
 PROSPECT_TRAITS = tuple(f"prospect_{name}" for name in ProspectParameters().as_dict())
 CHART_RANGE_NM = (300.0, 1000.0)
@@ -27,7 +27,7 @@ def prospect_parameters(props) -> dict:
 
 
 def leaf_optics(props, owner):
-    """LeafOptics (core.prospect) of a LEAF or PROSPECT material; InputError naming ``owner``."""
+    """LeafOptics (core.optics.prospect) of a LEAF or PROSPECT material; InputError naming ``owner``."""
     try:
         if props.source == "LEAF":
             if not props.leaf_preset:

@@ -4,7 +4,7 @@ The property update callbacks (properties.py) call :func:`refresh_distribution` 
 :func:`refresh_optics`; the Refresh Previews operator and the load handler call
 :func:`refresh_all`. A preview is a packed Image datablock (saved with the .blend, as the result
 charts of bridge.charts are) named by the ID's custom property ``greenflux_preview``; a light's
-distribution is also remembered as viewport lines (bridge.distribution), keyed by its source.
+distribution is also remembered as viewport lines (core.light.distribution_views), keyed by its source.
 Nothing here runs in a panel's ``draw()``.
 """
 
@@ -17,7 +17,7 @@ import bpy
 
 from ..core.errors import InputError
 from . import ExportError
-from .distribution import cached_lines, remember_lines, write_polar_chart
+from ..core.light.distribution_views import cached_lines, remember_lines, write_polar_chart
 from .luminaires import PhotometryFiles, photometry_of
 from .optics import leaf_optics, optics_title, write_optics_chart
 

@@ -20,8 +20,8 @@ import json
 
 import numpy as np
 
-from ..core.par import par_photon_flux_umol_s
-from ..core.report_files import plant_entry
+from ..core.plant.par import par_photon_flux_umol_s
+from ..core.results.report_files import plant_entry
 from .charts import remove_charts
 from .daylight import DIFFUSE, DIRECT, LAMPS
 from .sensors import SENSOR_PPFD, SENSOR_UNITS, sensor_entry, sensor_writes
@@ -42,7 +42,7 @@ ATTRIBUTES = tuple(UNITS) + (FALSE_COLOUR,)
 
 def polygon_figures(obj, result) -> dict:
     """Per-polygon figures (float64) of an exported FACE object: absorbed W, its error, W/m² and
-    absorbed PPFD in µmol m⁻² s⁻¹ (PAR 400-700 nm photons, core.par). The engine tallies each
+    absorbed PPFD in µmol m⁻² s⁻¹ (PAR 400-700 nm photons, core.plant.par). The engine tallies each
     polygon's triangles together (the export's face groups), so the errors are the polygons' own.
     Zero-area polygons get 0 per area."""
     n = int(obj.polygon_count)
@@ -58,7 +58,7 @@ def polygon_figures(obj, result) -> dict:
     def per_area(x):
         return np.divide(x, area, out=np.zeros(n), where=area > 0.0)
 
-    # Net CO₂ assimilation from each polygon's absorbed YPF per m² (core/photosynthesis.py defaults).
+    # Net CO₂ assimilation from each polygon's absorbed YPF per m² (core/plant/photosynthesis.py defaults).
     assimilation = np.full(n, np.nan)
     assimilation[: len(rows)] = result.assimilation_umol_co2_m2_s(obj.name, per_face=True)
     assimilation[area <= 0.0] = np.nan

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..core.errors import InputError
-from ..core.plant_figures import uniformity
+from ..core.plant.plant_figures import uniformity
 from . import ExportError
 
 SENSOR_PPFD = "greenflux_ppfd"

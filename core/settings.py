@@ -7,7 +7,7 @@ import numbers
 from dataclasses import dataclass
 
 from .errors import InputError
-from .spectrum import SpectralGrid
+from .spectra.spectrum import SpectralGrid
 
 SPECTRAL_STRATEGIES = ("auto", "full", "sampled")
 # A batch's 64-bit tallies hold 2^64 units = 2^32 photons' full power; at 2^26 photons a batch keeps
@@ -18,7 +18,7 @@ MAX_BATCH_PHOTONS = 1 << 26
 # dispatch fails with GL_INVALID_VALUE and traces nothing.
 MAX_DISPATCH_PHOTONS = 65_535 * 64
 MAX_SEED = 2**64 - 1
-# Target-accuracy runs: what the relative standard error is taken of (see core.batch_stats).
+# Target-accuracy runs: what the relative standard error is taken of (see core.results.batch_stats).
 TARGET_FIGURES = ("objects", "total", "faces95", "sensors")
 DEFAULT_PHOTONS = 10**6
 DEFAULT_PHOTON_CAP = 10**9  # the upper bound of a target run that names none

@@ -21,8 +21,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..core.errors import InputError
-from ..core.result import TraceResult
-from ..core.scene import Scene
+from ..core.results.result import TraceResult
+from ..core.geometry.scene import Scene
 from ..core.settings import TraceSettings
 from .tracer import TraceJob
 

@@ -4,14 +4,14 @@ fixture by fixture) at no loss of accuracy in the sum.
 Each group is traced as the same meshes with only its lamps, with photons in proportion to its
 share of the emitted power (each photon then carries the same power, as in a joint trace: the
 sum has the same variance as one trace of all lamps, minus the lamp-choice noise) and its own
-seed, so the groups are independent and their variances add (core/result_sum.py).
+seed, so the groups are independent and their variances add (core/results/result_sum.py).
 """
 
 from __future__ import annotations
 
 from ..core.errors import InputError
-from ..core.result_sum import sum_results
-from ..core.scene import Scene
+from ..core.results.result_sum import sum_results
+from ..core.geometry.scene import Scene
 from ..core.settings import MAX_SEED, SpectralGrid
 
 _SEED_STEP = 0x9E3779B97F4A7C15  # golden-ratio increment (Steele, Lea & Flood 2014): distinct streams

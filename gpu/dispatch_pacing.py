@@ -8,7 +8,7 @@ about ``DISPATCH_TARGET_S``, starting small and growing at most fourfold per dis
 the user's ``dispatch_photons``; once dispatches of that cap take under a quarter of the target,
 the job stops timing them (a wait per dispatch would then cost a fast GPU more than it tells:
 dispatches of one job are alike). Photons are numbered globally and tallies are integer sums, so the
-result is the same bit for bit whatever the dispatch sizes (tests/test_dispatch_pacing.py).
+result is the same bit for bit whatever the dispatch sizes (tests/gpu/test_dispatch_pacing.py).
 """
 
 from __future__ import annotations

@@ -17,8 +17,8 @@ import contextlib
 import time
 
 from ..core.errors import InputError
-from ..core.result import TraceResult
-from ..core.scene import Scene
+from ..core.results.result import TraceResult
+from ..core.geometry.scene import Scene
 from ..core.settings import TraceSettings
 from .batch_range import check_splittable, merge_batches, split_batches, trace_batches
 

@@ -3,9 +3,9 @@
 GPU bytes are exact: a job's buffers are its packed arrays and tallies, and :func:`gpu_memory`
 sizes them from the same arrays before anything is uploaded (``res.memory`` then reports the
 buffers made, by the same function). Host bytes are a model of what the trace allocates with
-numpy, checked against tracemalloc in tests/test_trace_estimate.py: the packed scene the job
+numpy, checked against tracemalloc in tests/gpu/test_trace_estimate.py: the packed scene the job
 keeps, the batch statistics (four float64 arrays per figure: sums, shifts, deviations and their
-squares, core/batch_stats.py) and one batch's read-back and figures while it is added; before
+squares, core/results/batch_stats.py) and one batch's read-back and figures while it is added; before
 them, the packing and BVH build (about ``PACKING_BYTES_PER_TRIANGLE``). Per-face figures are
 per bucket, so a 10^6-face grey mesh with 100 buckets needs about 5.6 GiB on the host (the issue
 measured 6.3 GiB of process memory) where its GPU buffers, per channel, take 85 MiB. Time is photons over the speed the job measures: from its
@@ -27,14 +27,14 @@ import sys
 from dataclasses import dataclass
 
 from ..core.errors import InputError
-from ..core.spectrum import SpectralGrid
+from ..core.spectra.spectrum import SpectralGrid
 
 LONG_TRACE_S = 300.0  # a projected trace above this (a few minutes) warns
 HOST_LIMIT_ENV = "GREENFLUX_HOST_MEMORY_BYTES"
 # Peak of packing and the BVH build per triangle (tracemalloc: 400-550 B for 2e4-1e6 triangles,
 # depending on the geometry; the larger end, so that the packing phase is not underestimated).
 PACKING_BYTES_PER_TRIANGLE = 540
-LEDGER_ROWS = 7  # len(core.result.LEDGER_TERMS), not imported: the panels import this module
+LEDGER_ROWS = 7  # len(core.results.result.LEDGER_TERMS), not imported: the panels import this module
 HOST_PARTS = {"statistics": "figures and their errors", "batch": "one batch being added", "scene": "packed scene"}
 SOFTWARE_RENDERERS = ("llvmpipe", "softpipe", "swrast", "SwiftShader")
 # GPU buffers by what they hold (bindings as in shaders/trace.comp).

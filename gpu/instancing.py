@@ -17,10 +17,10 @@ import warnings
 
 import numpy as np
 
-from ..core.bvh import build_bvh
-from ..core.geometry import GeometryWarning, zero_area_faces
-from ..core.instances import transformed_box
-from ..core.scene import Scene
+from ..core.geometry.bvh import build_bvh
+from ..core.geometry.triangles import GeometryWarning, zero_area_faces
+from ..core.geometry.instances import transformed_box
+from ..core.geometry.scene import Scene
 from .packing import BLOCKERS, NO_FACE_SLOT, pack_nodes
 
 INSTANCE_VEC4S = 8

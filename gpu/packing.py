@@ -11,12 +11,12 @@ import warnings
 
 import numpy as np
 
-from ..core.bvh import build_bvh
+from ..core.geometry.bvh import build_bvh
 from ..core.errors import InputError
-from ..core.geometry import GeometryWarning, zero_area_faces
-from ..core.material import KIND_FRESNEL
-from ..core.scene import Scene
-from ..core.spectrum import SpectralGrid
+from ..core.geometry.triangles import GeometryWarning, zero_area_faces
+from ..core.optics.material import KIND_FRESNEL
+from ..core.geometry.scene import Scene
+from ..core.spectra.spectrum import SpectralGrid
 
 UNITS_PER_PHOTON = 2**32
 NO_FACE_SLOT = 0xFFFFFFFF
@@ -92,7 +92,7 @@ class PackedGeometry:
         """Least offset of a scattered ray's origin off the surface, m: one float32 ulp of the scene
         size. The shader's offset is 8 ulps of the hit triangle's coordinates (shaders/trace.comp
         scatter_origin), so it shrinks with the local coordinates; until 2026-12 it was a fixed
-        2e-6 × scene size, which let light skip mm detail in a km scene (tests/test_extremes.py)."""
+        2e-6 × scene size, which let light skip mm detail in a km scene (tests/gpu/test_extremes.py)."""
         return 2.0**-23 * self.extent_m
 
 

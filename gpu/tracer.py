@@ -21,11 +21,11 @@ import warnings
 
 import numpy as np
 
-from ..core.batch_stats import BatchStatistics, figure_relative_error
+from ..core.results.batch_stats import BatchStatistics, figure_relative_error
 from ..core.errors import InputError
-from ..core.result import TraceResult
-from ..core.result_plant import plant_weights
-from ..core.scene import Scene
+from ..core.results.result import TraceResult
+from ..core.results.result_plant import plant_weights
+from ..core.geometry.scene import Scene
 from ..core.settings import TraceSettings
 from . import estimate
 from .dispatch_pacing import DispatchPacer
@@ -38,7 +38,7 @@ from .programs import program_for
 ESCAPED, CUT_DEPTH, CUT_POWER, ROULETTE_LOST, ROULETTE_GAIN, REWEIGHT_LOST, REWEIGHT_GAIN, EMITTED = range(8)
 CATEGORIES = 8
 WORKGROUP_SIZE = 64
-# Paths longer than this risk Mesa llvmpipe's per-invocation loop limit (tests/test_extremes.py).
+# Paths longer than this risk Mesa llvmpipe's per-invocation loop limit (tests/gpu/test_extremes.py).
 LLVMPIPE_SAFE_DEPTH = 1000
 # Seconds of tracing before the speed measured within a batch projects a run's time.
 SPEED_MIN_S = 0.5

@@ -4,7 +4,7 @@ import bpy
 
 from ..bridge.trace_outlook import outlook
 from ..core.errors import InputError
-from ..core.spectrum import SpectralGrid
+from ..core.spectra.spectrum import SpectralGrid
 from .base import PropertiesPanel, draw_problem, draw_subsection, property_split
 from .result_summary import parse_result
 

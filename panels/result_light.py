@@ -7,7 +7,7 @@ cached on the JSON text like panels/result_summary.py, so a redraw costs a look-
 import functools
 
 from ..core.errors import InputError
-from ..core.plant_figures import dli_mol_m2_d
+from ..core.plant.plant_figures import dli_mol_m2_d
 from .result_summary import format_measurement, parse_result
 
 COMPONENT_LABELS = {"direct": "Direct (sun)", "diffuse": "Diffuse (sky)", "lamps": "Lamps"}

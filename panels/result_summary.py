@@ -12,8 +12,8 @@ import math
 import numpy as np
 
 from ..core.errors import InputError
-from ..core.par import par_photon_flux_umol_s
-from ..core.spectrum import SpectralGrid
+from ..core.plant.par import par_photon_flux_umol_s
+from ..core.spectra.spectrum import SpectralGrid
 
 LEDGER_LABELS = (("emitted", "Emitted"), ("absorbed", "Absorbed"), ("escaped", "Escaped"))
 

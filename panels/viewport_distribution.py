@@ -2,7 +2,7 @@
 
 A ``SpaceView3D`` draw handler (added in :func:`register`, removed in :func:`unregister`) draws,
 for every visible point, spot or area light with a measured distribution, the photometric solid
-of bridge.distribution: spokes as long as the intensity in their direction and their outline,
+of core.light.distribution_views: spokes as long as the intensity in their direction and their outline,
 ``light.greenflux.distribution_size`` long towards the brightest direction, turned and placed as
 the trace places the luminaire (nadir along the light's -Z, C0 along its +X). The lines are the
 ones bridge.previews remembered when the distribution changed or the file was loaded (a load_post
@@ -12,7 +12,7 @@ switches the drawing off.
 
 import bpy
 
-from ..bridge.distribution import cached_lines, forget_lines, placed_segments
+from ..core.light.distribution_views import cached_lines, forget_lines, placed_segments
 from ..bridge.previews import distribution_key, refresh_all
 
 LINE_COLOUR = (1.0, 0.78, 0.2, 0.9)

@@ -1,6 +1,6 @@
 """The demo greenhouse compartment as a bpy-free spectral scene (for the trade-off study).
 
-Geometry as ``python -m greenflux demo`` (demo_greenhouse.py: 6 × 4 m floor, two benches with
+Geometry as ``python -m greenflux demo`` (apps/demo_greenhouse.py: 6 × 4 m floor, two benches with
 two rows of six plants each, four 1.0 × 0.2 m LED bars 1.6 m above the benches), with spectral
 optics where the demo uses grey constants: PROSPECT-D tomato leaves (presets/leaves), stems as a
 thicker leaf, a grey floor and bench tops, and LED bars with blue (450 nm), red (660 nm) and
@@ -15,15 +15,15 @@ import math
 import colour
 import numpy as np
 
-from .. import demo_greenhouse as demo
-from ..core.leaf_presets import leaf_preset
-from ..core.lamps import AreaLamp
-from ..core.material import Material
-from ..core.photometric_lamp import PhotometricLamp
-from ..core.prospect import prospect_d
-from ..core.scene import Scene
-from ..core.sensor import sensor_grid
-from ..core.spectrum import Spectrum
+from ..apps import demo_greenhouse as demo
+from ..core.optics.leaf_presets import leaf_preset
+from ..core.light.lamps import AreaLamp
+from ..core.optics.material import Material
+from ..core.light.photometric_lamp import PhotometricLamp
+from ..core.optics.prospect import prospect_d
+from ..core.geometry.scene import Scene
+from ..core.geometry.sensor import sensor_grid
+from ..core.spectra.spectrum import Spectrum
 
 SENSOR_HEIGHT_M = demo.BENCH_HEIGHT_M + demo.PLANT_HEIGHT_M + 0.1
 
@@ -49,7 +49,7 @@ def _triangulate(faces):
 
 def toplight_photometry(exponent=1.5, step_deg=5.0):
     """A rotationally symmetric LED toplight distribution, I(γ) ∝ cos^m γ below the horizon."""
-    from ..core.photometry import Photometry
+    from ..core.light.photometry import Photometry
     gamma = np.arange(0.0, 180.0 + step_deg / 2, step_deg)
     cd = np.where(gamma <= 90.0, np.cos(np.radians(np.minimum(gamma, 90.0))) ** exponent, 0.0) * 1000.0
     return Photometry.from_table([0.0], gamma, cd[None, :], name=f"LED toplight cos^{exponent:g}")

@@ -11,9 +11,9 @@ import math
 
 import numpy as np
 
-from ..core.leaf_presets import leaf_preset
-from ..core.material import Material
-from ..core.scene import Scene
+from ..core.optics.leaf_presets import leaf_preset
+from ..core.optics.material import Material
+from ..core.geometry.scene import Scene
 from .primitives import grid_plane
 
 

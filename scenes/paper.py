@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..core.lamps import SpotLamp
-from ..core.material import Material
-from ..core.scene import Scene
+from ..core.light.lamps import SpotLamp
+from ..core.optics.material import Material
+from ..core.geometry.scene import Scene
 from .primitives import box, grid_plane
 
 

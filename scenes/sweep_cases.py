@@ -4,7 +4,7 @@
 24 plants, a PAR sensor grid above each bench's canopy) with three things made variable: the
 luminaires (a preset of the lamp library on a square grid of a given spacing), the crop (a leaf
 preset of the leaf library for every plant's leaves) and daylight (sun and sky for a place and a
-time, core/daylight_lamps.py; the compartment has no roof, so the sky reaches it unfiltered).
+time, core/daylight/daylight_lamps.py; the compartment has no roof, so the sky reaches it unfiltered).
 """
 
 from __future__ import annotations
@@ -12,12 +12,12 @@ from __future__ import annotations
 import datetime as _dt
 import math
 
-from .. import demo_greenhouse as demo
-from ..core.daylight_lamps import sun_and_sky
+from ..apps import demo_greenhouse as demo
+from ..core.daylight.daylight_lamps import sun_and_sky
 from ..core.errors import InputError
-from ..core.lamp_presets import lamp_preset
-from ..core.leaf_presets import leaf_preset
-from ..core.scene import Scene
+from ..core.light.lamp_presets import lamp_preset
+from ..core.optics.leaf_presets import leaf_preset
+from ..core.geometry.scene import Scene
 from .greenhouse import greenhouse_scene
 
 # The area the luminaires cover: both benches (4.0 m long, 1.2 m deep, centres 2 m apart).

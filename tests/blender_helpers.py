@@ -1,14 +1,14 @@
 """Small scenes for the Blender tests of luminaires, daylight, sensors and leaves (bpy.data API only).
 
-Photometric files are written by the tests from analytic distributions (core.ies.write_ies), so
+Photometric files are written by the tests from analytic distributions (core.light.ies.write_ies), so
 no test needs data from outside the repository.
 """
 
 import numpy as np
 
 from batch_statistics import chi2_bounds, chi2_statistic, max_abs_z_bound
-from greenflux.core.ies import write_ies
-from greenflux.core.photometry import Photometry
+from greenflux.core.light.ies import write_ies
+from greenflux.core.light.photometry import Photometry
 
 C_DEG = np.arange(0.0, 360.1, 15.0)
 GAMMA_DEG = np.arange(0.0, 180.1, 5.0)

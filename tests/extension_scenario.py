@@ -6,7 +6,7 @@ with ``BLENDER_USER_RESOURCES`` naming a fresh, empty user profile. Installs ZIP
 extension installer, enables it, builds a small greenhouse (black floor measured per face, a
 tomato-leaf bench, a lamp preset with its photometry, a PAR sensor), traces it, shows the result
 on the model, saves and reloads, and writes what it saw to REPORT.json; the test
-(tests/test_extension_install.py) judges it against analytic figures. Nothing of the development
+(tests/blender/test_extension_install.py) judges it against analytic figures. Nothing of the development
 tree or venv may be imported: the script checks its own sys.path. The first error ends the run
 with its message in the report (``"error"``) and exit status 1.
 """

@@ -5,7 +5,7 @@ gonioreflectometer), and helpers to integrate a density over the faces and to ju
 import numpy as np
 
 import greenflux as gf
-from greenflux.core.geometry import triangle_midpoint_rule, triangle_solid_angle_sr
+from greenflux.core.geometry.triangles import triangle_midpoint_rule, triangle_solid_angle_sr
 
 DOME_RADIUS_M = 1.0
 PATCH_HALF_M = 2e-3  # 0.2 % of the radius: the patch is a point to within the statistics

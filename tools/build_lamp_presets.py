@@ -4,11 +4,11 @@
     .venv/bin/python tools/build_lamp_presets.py --out DIR    # writes them under DIR instead
 
 A luminaire preset is ``spectrum.csv`` (relative SPD: a colour-science dataset, or an Ohno (2005)
-LED model built with colour-science), ``<name>.ies`` (IES LM-63-2002 through core.ies.write_ies:
+LED model built with colour-science), ``<name>.ies`` (IES LM-63-2002 through core.light.ies.write_ies:
 an analytic intensity shape stated in preset.json, scaled so that its zonal flux is the preset's
 luminous flux) and ``preset.json`` (output, provenance, shape). Output: electrical W × photon
 efficacy (µmol/J, typical values with their sources) = PPF; radiant power, lumens and YPF follow
-from the SPD (core.lamp_presets.spectrum_figures). Daylight presets get a preset.json naming a
+from the SPD (core.light.lamp_presets.spectrum_figures). Daylight presets get a preset.json naming a
 spectrum of presets/lamps/daylight/ (tools/make_daylight_spectra.py). Output is deterministic:
 no dates or versions change between runs of one environment, so the tests can rebuild and compare.
 """
@@ -23,15 +23,15 @@ from pathlib import Path
 
 import numpy as np
 
-from greenflux.core.daylight import daylight_spectrum, daylight_spectrum_unit
-from greenflux.core.ies import write_ies
-from greenflux.core.lamp_output import luminous_efficacy_lm_w, ppf_per_watt_umol_j
-from greenflux.core.lamp_presets import LAMP_PRESETS_DIR, spectrum_figures
-from greenflux.core.plant_figures import ypf
-from greenflux.core.photometry import Photometry, zonal_flux_lm
-from greenflux.core.spectrum import Spectrum
-from greenflux.core.spectrum_io import write_spectrum_csv
-from greenflux.core.units import spectrum_watts_per_umol_s
+from greenflux.core.daylight.daylight_spectra import daylight_spectrum, daylight_spectrum_unit
+from greenflux.core.light.ies import write_ies
+from greenflux.core.light.lamp_output import luminous_efficacy_lm_w, ppf_per_watt_umol_j
+from greenflux.core.light.lamp_presets import LAMP_PRESETS_DIR, spectrum_figures
+from greenflux.core.plant.plant_figures import ypf
+from greenflux.core.light.photometry import Photometry, zonal_flux_lm
+from greenflux.core.spectra.spectrum import Spectrum
+from greenflux.core.spectra.spectrum_io import write_spectrum_csv
+from greenflux.core.spectra.units import spectrum_watts_per_umol_s
 
 with warnings.catch_warnings():
     warnings.simplefilter("ignore")
@@ -107,7 +107,7 @@ def ohno_spectrum(peaks_nm, widths_nm, photon_fractions) -> tuple[Spectrum, dict
     singles = [colour.colorimetry.sd_single_led_Ohno2005(p, w, shape=LED_SHAPE).values
                for p, w in zip(peaks_nm, widths_nm)]
     wl = LED_SHAPE.wavelengths
-    # photons per unit peak power, exact for the piecewise-linear samples (core.units)
+    # photons per unit peak power, exact for the piecewise-linear samples (core.spectra.units)
     photons = [Spectrum(wl, v).integral() / spectrum_watts_per_umol_s(Spectrum(wl, v)) for v in singles]
     ratios = np.asarray(photon_fractions) / np.asarray(photons)
     ratios = ratios / ratios.max()
@@ -404,7 +404,7 @@ def build_luminaire(name, spec, folder: Path):
                        "distribution": f"{DISCLAIMER} {spec['shape_note']}",
                        "figures": "ppf_umol_s = electrical_w x efficacy_umol_j; radiant_power_w, luminous_flux_lm, "
                                   "ypf_umol_s, eppf_umol_s and photon_flux_umol_s from ppf_umol_s and spectrum.csv "
-                                  "(greenflux.core.lamp_presets.spectrum_figures); the IES table is scaled so that "
+                                  "(greenflux.core.light.lamp_presets.spectrum_figures); the IES table is scaled so that "
                                   "its zonal flux is luminous_flux_lm"},
         "references": [REF[r] for r in spec["refs"]], "units": UNITS, "generated_by": TOOL}
     _write_json(folder / "preset.json", doc)

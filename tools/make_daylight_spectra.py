@@ -5,7 +5,7 @@
 ASTM G173-03 comes from ``pvlib.spectrum.get_reference_spectra()`` (pvlib ships NREL's tables of
 the standard) and CIE D65 from ``colour.SDS_ILLUMINANTS['D65']``. Each file states its standard,
 conditions, unit, integral and the package and version it came from. The add-on only reads the
-files (core/daylight.py); pvlib is a test and tool dependency, never a run-time one.
+files (core/daylight/daylight_spectra.py); pvlib is a test and tool dependency, never a run-time one.
 """
 
 from __future__ import annotations
@@ -16,9 +16,9 @@ from pathlib import Path
 import numpy as np
 from scipy.integrate import trapezoid
 
-from greenflux.core.daylight import DAYLIGHT_DIR
-from greenflux.core.spectrum import Spectrum
-from greenflux.core.spectrum_io import write_spectrum_csv
+from greenflux.core.daylight.daylight_spectra import DAYLIGHT_DIR
+from greenflux.core.spectra.spectrum import Spectrum
+from greenflux.core.spectra.spectrum_io import write_spectrum_csv
 
 with warnings.catch_warnings():
     warnings.simplefilter("ignore")

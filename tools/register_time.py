@@ -20,7 +20,7 @@ import sys
 from greenflux.compatibility import RUNTIME_MODULES
 
 # The bundled wheels' modules and the ones they bring (Pillow with matplotlib, imageio with
-# colour-science), as tests/test_blender_register.py checks them.
+# colour-science), as tests/blender/test_blender_register.py checks them.
 HEAVY_MODULES = RUNTIME_MODULES + ("PIL", "imageio")
 
 # Run in each fresh process; prints one JSON line.

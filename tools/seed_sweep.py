@@ -1,4 +1,4 @@
-"""Run tests/test_inverse_square.py's point lamp over a black plane with its own checks for a
+"""Run tests/gpu/test_inverse_square.py's point lamp over a black plane with its own checks for a
 range of seeds, stratified (the default) or not, and print one line per seed and the failures.
 
     python tools/seed_sweep.py 100 130            # stratified, as in issue 18's sweep
@@ -14,7 +14,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
 
 import greenflux as gf  # noqa: E402
-from greenflux.core.geometry import triangle_solid_angle_sr  # noqa: E402
+from greenflux.core.geometry.triangles import triangle_solid_angle_sr  # noqa: E402
 from test_inverse_square import BATCHES, black_plane_scene, check_faces  # noqa: E402
 
 

@@ -1,0 +1,1 @@
+"""The command-line applications: ``python -m greenflux run | demo | sweep | bench ...`` (cli.py), a .blend traced headless (batch.py), sweeps (sweep.py) and the greenhouse demo (demo_greenhouse.py)."""

@@ -1,0 +1,109 @@
+"""Plant figures of a trace result: PAR, PPFD, ePPFD, YPF, R:FR, DLI, uniformity, assimilation.
+
+The linear figures are weighted sums over buckets (core/plant/plant_figures_buckets.py weights). They
+are formed per batch in the tracer (``plant_weights``), so their standard errors are the exact
+batch-means errors of the figure itself; summing the buckets' errors would only bound them,
+because one photon carries several buckets. R:FR is the ratio of two tallied photon sums.
+
+Absorbed light (objects, faces): photon fluxes in µmol/s, and per m² of surface in µmol m⁻² s⁻¹
+(one side's area: a leaf face absorbing from both sides counts once). Incident light (sensor
+cells): plane photon irradiance, µmol m⁻² s⁻¹.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..plant.action_spectra import mccree_rqe
+from ..plant.plant_figures import EXTENDED_PAR_BAND_NM, PAR_BAND_NM, RED_FAR_RED_BANDS_NM, safe_ratio
+from ..plant.plant_figures_buckets import bucket_weights
+
+# Columns of the per-batch plant tallies.
+PLANT_FIGURES = ("par_w", "ppf", "eppf", "ypf", "red", "far_red")
+
+
+def plant_weights(grid) -> np.ndarray:
+    """(buckets, figures) weights: W of PAR per W, and µmol/J for the photon figures."""
+    rqe = mccree_rqe()
+    red, far_red = RED_FAR_RED_BANDS_NM["smith1982"]
+    return np.column_stack([
+        bucket_weights(grid, PAR_BAND_NM, photons=False), bucket_weights(grid, PAR_BAND_NM),
+        bucket_weights(grid, EXTENDED_PAR_BAND_NM), bucket_weights(grid, rqe.range_nm, weight=rqe),
+        bucket_weights(grid, red), bucket_weights(grid, far_red)])
+
+
+class PlantFigures:
+    """Mixed into TraceResult: needs ``_total``, ``_stderr``, ``_index``, ``_face_slices``,
+    ``_sensors`` and ``areas_m2`` (object name → (object area, per-face-row areas))."""
+
+    def _plant_rows(self, name: str, per_face: bool, stderr: bool) -> tuple[np.ndarray, np.ndarray]:
+        """(figure rows (…, 6), areas m² of the rows) for an object, its faces, or a sensor."""
+        get = self._stderr if stderr else self._total
+        if self._sensors and name in self._sensors[0]:
+            areas = self._sensors[1][name]
+            if per_face:
+                return get("sensor_plant")[self._sensors[0][name]], areas
+            return get("sensor_whole_plant")[list(self._sensors[0]).index(name)], np.array(areas.sum())
+        self._pick("_total", name, per_face, stderr)  # the checks and their KeyErrors
+        obj_area, face_areas = self.areas_m2[name]
+        if per_face:
+            return get("face_plant")[self._face_slices[name]], face_areas
+        return get("object_plant")[self._index[name]], np.array(obj_area)
+
+    def _figure(self, name, per_face, column, stderr=False, per_m2=True):
+        rows, areas = self._plant_rows(name, per_face, stderr)
+        value = rows[..., PLANT_FIGURES.index(column)]
+        return value / areas if per_m2 else value
+
+    def ppfd(self, name: str, per_face: bool = True):
+        """PPFD, µmol m⁻² s⁻¹ (400-700 nm): incident on sensor cells, absorbed per m² of an
+        object's faces (``per_face``) or of the whole object."""
+        return self._figure(name, per_face, "ppf")
+
+    def ppfd_stderr(self, name: str, per_face: bool = True):
+        return self._figure(name, per_face, "ppf", stderr=True)
+
+    def eppfd(self, name: str, per_face: bool = True):
+        """Extended PPFD, 400-750 nm (Zhen & Bugbee 2020), µmol m⁻² s⁻¹."""
+        return self._figure(name, per_face, "eppf")
+
+    def ypf(self, name: str, per_face: bool = True):
+        """Yield photon flux density, McCree (1972a) RQE weighted, µmol m⁻² s⁻¹."""
+        return self._figure(name, per_face, "ypf")
+
+    def ypf_stderr(self, name: str, per_face: bool = True):
+        return self._figure(name, per_face, "ypf", stderr=True)
+
+    def par_w_m2(self, name: str, per_face: bool = True):
+        """PAR energy flux density, W m⁻² (400-700 nm)."""
+        return self._figure(name, per_face, "par_w")
+
+    def ppf_umol_s(self, name: str, per_face: bool = False, stderr: bool = False):
+        """Photon flux (not per area), µmol/s: absorbed by an object / its faces, or crossing cells;
+        its 1-sigma error with ``stderr``."""
+        return self._figure(name, per_face, "ppf", stderr=stderr, per_m2=False)
+
+    def ypf_umol_s(self, name: str, per_face: bool = False, stderr: bool = False):
+        """McCree-weighted photon flux (not per area), µmol/s, or its 1-sigma error."""
+        return self._figure(name, per_face, "ypf", stderr=stderr, per_m2=False)
+
+    def red_far_red(self, name: str, per_face: bool = True):
+        """R:FR photon ratio, 655-665 / 725-735 nm (Smith 1982); nan where no light arrived."""
+        return safe_ratio(self._figure(name, per_face, "red", per_m2=False),
+                          self._figure(name, per_face, "far_red", per_m2=False))
+
+    def dli_mol_m2_d(self, name: str, photoperiod_h: float, per_face: bool = True):
+        """Daily light integral for a constant PPFD over ``photoperiod_h`` hours, mol m⁻² d⁻¹."""
+        from ..plant.plant_figures import dli_mol_m2_d
+        return dli_mol_m2_d(self.ppfd(name, per_face), photoperiod_h)
+
+    def uniformity(self, name: str):
+        """(min/avg, min/max) of the per-cell (or per-face) PPFD, as grid uniformity is reported."""
+        from ..plant.plant_figures import uniformity
+        return uniformity(self.ppfd(name, per_face=True))
+
+    def assimilation_umol_co2_m2_s(self, name: str, per_face: bool = True, **params):
+        """Net CO₂ assimilation from the absorbed YPF per m² (Thornley's non-rectangular
+        hyperbola, core/plant/photosynthesis.py; ``params`` as there)."""
+        from ..plant.photosynthesis import assimilation_umol_co2_m2_s
+        return assimilation_umol_co2_m2_s(self.ypf(name, per_face), **params)

@@ -1,0 +1,132 @@
+"""Sensor objects in real (headless) Blender: exported as core sensors with a cell per polygon, read
+back as PPFD, YPF, R:FR and irradiance per face, shown in false colour and summarised per sensor.
+
+The analytic check: an isotropic point lamp of power P gives a cell of solid angle Ω (seen from the
+lamp) the flux P Ω / 4π, and the cell's PPFD is that over its area times the spectrum's PAR
+photons per watt; the count of photons crossing a cell is binomial, so the reported errors are
+compared with z-scores.
+"""
+
+import json
+
+import numpy as np
+import pytest
+
+from blender_helpers import (add_object, assert_calibrated, black_plane, face_attribute, grid_mesh, light, polygon_areas,
+                             sensor_plane)
+from greenflux.core.geometry.triangles import triangle_solid_angle_sr
+from greenflux.core.light.lamp_output import ppf_per_watt_umol_j
+from greenflux.core.plant.plant_figures_buckets import ppfd_from_buckets, ypf_from_buckets
+from greenflux.core.spectra.spectrum import SpectralGrid, Spectrum
+
+LAMP_AT = (0.1, 0.2, 2.0)
+POWER_W = 100.0
+SENSOR_ATTRIBUTES = ("greenflux_ppfd", "greenflux_ppfd_stderr", "greenflux_ypf", "greenflux_red_far_red",
+                     "greenflux_irradiance")
+
+
+def export(bpy):
+    from greenflux.bridge.export import export_scene
+    return export_scene(bpy.context.evaluated_depsgraph_get(), bpy.context.scene)
+
+
+def lamp_scene(bpy, photons=100_000, with_sensor=True):
+    scene = bpy.context.scene
+    scene.greenflux.photons, scene.greenflux.seed = photons, 5
+    ground, _, _ = black_plane(bpy)
+    lamp = light(bpy, location=LAMP_AT)
+    lamp.data.greenflux.power_mode, lamp.data.greenflux.power_w = "RADIANT", POWER_W
+    return (ground, *sensor_plane(bpy, n=4, size=2.0, z=0.5)) if with_sensor else (ground, None, None, None)
+
+
+def test_a_sensor_plane_reads_the_lamp_face_by_face(blender):
+    from greenflux.panels.result_light import sensor_rows
+
+    bpy = blender
+    scene = bpy.context.scene
+    ground, sensor, vertices, faces = lamp_scene(bpy)
+    exp = export(bpy)
+    core_sensor, = exp.scene.sensors
+    assert core_sensor.cell_count == 16 and not core_sensor.two_sided and len(exp.scene.meshes) == 1
+    assert bpy.ops.greenflux.trace() == {"FINISHED"}
+
+    mesh = sensor.data
+    ppfd, stderr = face_attribute(mesh, "greenflux_ppfd"), face_attribute(mesh, "greenflux_ppfd_stderr")
+    quads = vertices[faces]
+    omega = (triangle_solid_angle_sr(quads[:, [0, 1, 2]], LAMP_AT) + triangle_solid_angle_sr(quads[:, [0, 2, 3]], LAMP_AT))
+    irradiance = POWER_W * omega / (4 * np.pi) / polygon_areas(mesh)
+    per_watt = ppf_per_watt_umol_j(Spectrum([300.0, 800.0], [1.0, 1.0]))  # equal energy over the traced range
+    assert_calibrated(ppfd, stderr, irradiance * per_watt, scene.greenflux.batches)
+    np.testing.assert_allclose(face_attribute(mesh, "greenflux_irradiance") * per_watt, ppfd, rtol=1e-5)
+    # equal energy per nm: R:FR is the ratio of the bands' mean wavelengths (photons per joule ∝ λ)
+    np.testing.assert_allclose(face_attribute(mesh, "greenflux_red_far_red"), 660.0 / 730.0, rtol=0.03)
+    # YPF: the same photons weighted by McCree's relative quantum efficiency; every cell sees the
+    # lamp's equal-energy buckets (direct light on a black ground), so YPF / PPFD is that spectrum's
+    grid = SpectralGrid(300, 800, 5)
+    flat = np.ones(grid.n_buckets)
+    ypf_per_ppfd = ypf_from_buckets(grid, flat) / ppfd_from_buckets(grid, flat)
+    assert 0.7 < ypf_per_ppfd < 0.95
+    np.testing.assert_allclose(face_attribute(mesh, "greenflux_ypf"), ppfd * ypf_per_ppfd, rtol=1e-5)
+
+    entry = json.loads(scene.greenflux.result_json)["sensors"]["Sensor"]
+    area = polygon_areas(mesh)
+    assert entry["ppfd_umol_m2_s"] == pytest.approx(np.sum(ppfd * area) / area.sum(), rel=1e-5)
+    assert entry["uniformity_min_avg"] == pytest.approx(ppfd.min() / ppfd.mean(), rel=1e-5)
+    assert entry["uniformity_min_max"] == pytest.approx(ppfd.min() / ppfd.max(), rel=1e-5)
+    rows = dict(sensor_rows(scene.greenflux.result_json, 12.0)[0][1])
+    assert rows["DLI (12 h)"] == f"{entry['ppfd_umol_m2_s'] * 12 * 3600e-6:.4g} mol m⁻² d⁻¹"
+    assert rows["Uniformity"].startswith("min/avg ")
+
+
+def test_a_sensor_blocks_nothing(blender):
+    bpy = blender
+    lamp_scene(bpy, photons=20_000)
+    assert bpy.ops.greenflux.trace() == {"FINISHED"}
+    with_sensor = json.loads(bpy.context.scene.greenflux.result_json)["objects"]["Ground"]["absorbed_w"]
+    bpy.data.objects["Sensor"].hide_set(True)  # a blocker there would shade 40 % of the ground's light
+    assert bpy.ops.greenflux.trace() == {"FINISHED"}
+    without = json.loads(bpy.context.scene.greenflux.result_json)["objects"]["Ground"]["absorbed_w"]
+    assert with_sensor == without  # bit for bit: sensors draw no random numbers (core.geometry.sensor)
+
+
+def test_sensor_ppfd_in_false_colour_and_cleared(blender):
+    bpy = blender
+    scene = bpy.context.scene
+    _, sensor, _, _ = lamp_scene(bpy, photons=20_000)
+    assert bpy.ops.greenflux.trace() == {"FINISHED"}
+    scene.greenflux.display_attribute = "greenflux_ppfd"
+    assert bpy.ops.greenflux.show_attribute() == {"FINISHED"}
+    assert sensor.data.color_attributes.active_color_name == "greenflux_false_colour"
+    legend = json.loads(scene.greenflux.result_json)["legend"]
+    assert legend["units"] == "µmol m⁻² s⁻¹"
+    ppfd = face_attribute(sensor.data, "greenflux_ppfd")
+    np.testing.assert_allclose((legend["lo"], legend["hi"]), (ppfd.min(), ppfd.max()), rtol=1e-6)
+    scene.greenflux.display_attribute = "greenflux_red_far_red"  # NaN-free here, but must not trip on NaN
+    assert bpy.ops.greenflux.show_attribute() == {"FINISHED"}
+    assert bpy.ops.greenflux.clear_results() == {"FINISHED"}
+    assert [a.name for a in sensor.data.attributes if a.name.startswith("greenflux")] == []
+
+
+def test_two_sided_and_instanced_sensors(blender):
+    bpy = blender
+    scene = bpy.context.scene
+    scene.greenflux.photons = 10_000
+    black_plane(bpy)
+    light(bpy).data.energy = 50.0
+    meter_mesh, _, _ = grid_mesh(bpy, "Meter", n=3, size=0.3)
+    meter = bpy.data.objects.new("Meter", meter_mesh)
+    meter.greenflux.measure, meter.greenflux.sensor_two_sided = "SENSOR", True
+    bench = bpy.data.collections.new("Meters")  # not in the scene: seen only through the instancer
+    bench.objects.link(meter)
+    instancer = add_object(bpy, "Row", None)
+    instancer.instance_type, instancer.instance_collection = "COLLECTION", bench
+    instancer.location.z = 1.0
+    exp = export(bpy)
+    (sensor,) = exp.sensors
+    assert (sensor.name, sensor.is_instance, sensor.two_sided, sensor.writable) == ("Row/Meter#0", True, True, False)
+    assert exp.scene.sensors[0].two_sided
+    assert bpy.ops.greenflux.trace() == {"FINISHED"}
+    document = json.loads(scene.greenflux.result_json)
+    assert document["sensors"]["Row/Meter#0"]["object_name"] == "Meter"
+    assert any("'Row/Meter#0'" in w and "not written" in w for w in document["warnings"])
+    assert not any(a.name.startswith("greenflux") for a in meter_mesh.attributes)

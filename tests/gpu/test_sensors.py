@@ -1,0 +1,120 @@
+"""Virtual sensors: they record without blocking (absorbed tallies bit-identical with and
+without them), match the analytic irradiance of a point lamp per cell, respect one/two sides."""
+
+import numpy as np
+import pytest
+from scipy import stats
+
+import greenflux as gf
+from greenflux.core.geometry.triangles import triangle_solid_angle_sr
+from greenflux.core.geometry.sensor import par_meter, sensor_grid
+from greenflux.scenes.primitives import box, grid_plane
+
+
+def room(with_sensors: bool, spectral="auto"):
+    scene = gf.Scene()
+    v, f = box((4.0, 4.0, 3.0), centre=(0.0, 0.0, 1.5), inward=True)
+    leaf = gf.Material("leafy", reflectance=gf.Spectrum([300, 550, 800], [0.1, 0.5, 0.3]), transmittance=0.1)
+    scene.add_mesh("room", v, f, gf.Material("wall", reflectance=0.6), per_face=True)
+    pv, pf = grid_plane(1.0, 1.0, 2, 2, z_m=0.8)
+    scene.add_mesh("leaf", pv, pf, leaf, per_face=True)
+    scene.add_lamp(gf.PointLamp((0.2, 0.1, 2.5), power=100.0))
+    if with_sensors:
+        scene.add_sensor("bench", *sensor_grid(3.0, 3.0, 6, 6, height_m=1.0))
+        scene.add_sensor("meter", *par_meter((0.5, 0.5, 0.5), radius_m=0.05))
+    return scene
+
+
+@pytest.mark.parametrize("spectral", ["auto", "full"])
+def test_sensors_do_not_change_what_objects_absorb(gl, spectral):
+    a = gf.trace(room(False), photons=50_000, seed=4, spectral=spectral)
+    b = gf.trace(room(True), photons=50_000, seed=4, spectral=spectral)
+    for name in ("room", "leaf"):
+        assert np.array_equal(a.absorbed(name, per_face=True), b.absorbed(name, per_face=True))
+    assert a.ledger == b.ledger
+    assert b.irradiance("bench").shape == (36, b.grid.n_buckets)
+    assert b.features["HAS_SENSORS"] and not a.features["HAS_SENSORS"]
+    # each cell gets the lamp's direct light, I Ω of its two triangles, and what the walls
+    # (R = 0.6) send back down on top of it
+    v, f, _, cells = sensor_grid(3.0, 3.0, 6, 6, height_m=1.0)
+    omega = np.bincount(cells, triangle_solid_angle_sr(v[f], np.array([0.2, 0.1, 2.5])), minlength=36)
+    direct_w = 100.0 / (4 * np.pi) * omega
+    got_w = b.incident_w("bench").sum(axis=1)
+    assert np.all(got_w > 1.2 * direct_w)  # here 1.8-3.3 times the direct light per cell
+    assert 0.5 * direct_w.sum() < float(np.sum(got_w - direct_w)) < 5.0 * direct_w.sum()  # 1.3 × here
+
+
+def test_grid_cells_match_point_lamp_irradiance(gl):
+    """Direct light only (black room): each cell's flux = I Ω of its two triangles; one-sided
+    cells facing down see nothing from above; a two-sided grid sees the same as one facing up."""
+    scene = gf.Scene()
+    v, f = grid_plane(20.0, 20.0, 2, 2, z_m=0.0)
+    scene.add_mesh("floor", v, f, gf.Material("black", reflectance=0.0))
+    lamp = scene.add_lamp(gf.PointLamp((0.3, -0.2, 2.0), power=400.0))
+    gv, gf_, two, cells = sensor_grid(4.0, 4.0, 8, 8, height_m=0.5)
+    scene.add_sensor("up", gv, gf_, two, cells)
+    scene.add_sensor("down", *sensor_grid(4.0, 4.0, 8, 8, height_m=0.6, facing_up=False))
+    scene.add_sensor("both", gv + [0, 0, 0.7], gf_[:, ::-1], True, cells)
+    res = gf.trace(scene, photons=400_000, seed=9, batches=32)
+    omega = np.bincount(cells, weights=triangle_solid_angle_sr(gv[gf_], lamp.position), minlength=64)
+    area = np.full(64, 0.25)
+    truth = 400.0 / (4 * np.pi) * omega / area  # W/m²
+    got = res.irradiance("up").sum(axis=1)
+    # Grey scene, one spectral channel: the buckets are fully correlated, so their errors add.
+    assert res.spectral_strategy == "grey"
+    err = res.irradiance_stderr("up").sum(axis=1)
+    assert np.allclose(res.stderr("up", per_face=True), res.irradiance_stderr("up"))
+    z = (got - truth) / err
+    assert np.abs(z).max() < stats.norm.isf(0.001 / 128)
+    assert np.all(res.irradiance("down") == 0.0)
+    both_truth = 400.0 / (4 * np.pi) * np.bincount(cells, weights=triangle_solid_angle_sr(
+        gv[gf_] + [0, 0, 0.7], lamp.position), minlength=64) / area
+    zb = (res.irradiance("both").sum(axis=1) - both_truth) / res.irradiance_stderr("both").sum(axis=1)
+    assert np.abs(zb).max() < stats.norm.isf(0.001 / 128)
+    whole = res.irradiance("up", per_face=False).sum()
+    assert whole == pytest.approx(truth.mean(), abs=4 * res.irradiance_stderr("up", per_face=False).sum())
+
+
+def test_sensor_errors(gl):
+    scene = room(True)
+    with pytest.raises(gf.InputError, match="already in the scene"):
+        scene.add_sensor("leaf", *sensor_grid(1, 1, 1, 1)[:2])
+    with pytest.raises(gf.InputError, match="zero area"):
+        scene.add_sensor("flat", [[0, 0, 0], [1, 0, 0], [2, 0, 0]], [[0, 1, 2]])
+    res = gf.trace(scene, photons=2000, seed=1)
+    with pytest.raises(KeyError, match="no sensor named"):
+        res.irradiance("room")
+    with pytest.raises(KeyError, match="is a sensor"):
+        res.absorbed("bench")
+
+
+def test_plant_figures_of_sensors_and_faces(gl):
+    """PPFD from the per-batch plant tallies equals the bucket formula applied to the irradiance,
+    its error is the exact batch-means one, and absorbed PPFD per face is photons per face area."""
+    from greenflux.core.plant.plant_figures_buckets import ppfd_from_buckets, ypf_from_buckets
+    import colour
+    scene = room(True)
+    scene.lamps[0].spectrum = gf.Spectrum.from_sd(colour.SDS_ILLUMINANTS["D65"])
+    res = gf.trace(scene, photons=60_000, seed=8, spectral="full")
+    e = res.irradiance("bench")
+    assert np.allclose(res.ppfd("bench"), ppfd_from_buckets(res.grid, e), rtol=1e-12)
+    assert np.allclose(res.ypf("bench"), ypf_from_buckets(res.grid, e), rtol=1e-12)
+    assert np.all(res.ppfd_stderr("bench") > 0) and np.all(res.ppfd_stderr("bench") < res.ppfd("bench"))
+    bound = ppfd_from_buckets(res.grid, res.irradiance_stderr("bench"))  # buckets' errors added
+    assert np.all(res.ppfd_stderr("bench") <= bound * (1 + 1e-12))
+    min_avg, min_max = res.uniformity("bench")
+    assert 0 < min_max <= min_avg <= 1
+    absorbed = res.ppfd("leaf", per_face=True)
+    area = 0.25 / 2  # 2×2 grid of a 1 m² plane: 8 triangles
+    photons = ppfd_from_buckets(res.grid, res.absorbed("leaf", per_face=True))
+    assert np.allclose(absorbed, photons / area, rtol=1e-12)
+    assert res.ppf_umol_s("leaf") == pytest.approx(photons.sum(), rel=1e-12)
+    # R:FR of each cell is the ratio of its own spectrum's red and far-red photons (Smith 1982
+    # bands); walls (R = 0.6 grey) and the leaf shift it a little from the lamp's D65 value
+    from greenflux.core.plant.plant_figures_buckets import red_far_red_from_buckets
+    cells = np.array([red_far_red_from_buckets(res.grid, row) for row in e])
+    np.testing.assert_allclose(res.red_far_red("bench"), cells, rtol=1e-12)
+    lamp = red_far_red_from_buckets(res.grid, res.ledger_spectral["emitted"])
+    assert np.all(np.abs(cells / lamp - 1.0) < 0.01)
+    assert res.dli_mol_m2_d("bench", 16.0, per_face=False) == pytest.approx(
+        res.ppfd("bench", per_face=False) * 16 * 3600 / 1e6, rel=1e-12)
