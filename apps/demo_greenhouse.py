@@ -1,10 +1,7 @@
 """``python -m greenflux demo``: a small greenhouse compartment built with bpy, traced, reported.
 
-Scene (metres; z up): a 6 × 4 m floor, two benches (4 × 1.2 m tops at 0.8 m) carrying two rows of
-six simple plants each (a stem and eight leaf quads), and four 1.0 × 0.2 m LED bars 1.6 m above the
-benches (area lights, 150 W radiant each, CIE LED-B3 white spectrum). The optical constants are
-illustrative, not measured: leaves reflect 10 % and transmit 5 % (grey), stems reflect 10 %, the
-floor 20 %, the bench tops 30 %. Plants and floor are measured per face, the benches per object.
+The compartment's geometry and optical constants are scenes/greenhouse_geometry.py's (the LED bars
+as Blender area lights); plants and floor are measured per face, the benches per object.
 
 The .blend (with the results stored in it), results.json/csv and one chart per object are left in
 the output folder. Bench-top PPFD is estimated from the absorbed PAR photons: the tops are grey
@@ -20,13 +17,9 @@ from pathlib import Path
 
 import numpy as np
 
-FLOOR_SIZE_M, FLOOR_CELL_M, FLOOR_R = (6.0, 4.0), 0.25, 0.2
-BENCH_SIZE_M, BENCH_HEIGHT_M, BENCH_THICKNESS_M, BENCH_R = (4.0, 1.2), 0.8, 0.04, 0.3
-BENCH_Y_M = (-1.0, 1.0)
-LEAF_R, LEAF_T, STEM_R = 0.10, 0.05, 0.10  # illustrative constants (see the docstring)
-ROWS_PER_BENCH, PLANTS_PER_ROW, PLANT_HEIGHT_M, LEAVES = 2, 6, 0.45, 8
-LAMP_HEIGHT_M, LAMP_SIZE_M, LAMP_POWER_W, LAMP_SPECTRUM = 2.4, (1.0, 0.2), 150.0, "CIE LED-B3"
-LAMP_XY_M = ((-1.0, -1.0), (1.0, -1.0), (-1.0, 1.0), (1.0, 1.0))
+from ..scenes.greenhouse_geometry import (BENCH_HEIGHT_M, BENCH_R, BENCH_SIZE_M, BENCH_Y_M, FLOOR_R, LAMP_HEIGHT_M,
+                                         LAMP_POWER_W, LAMP_SIZE_M, LAMP_SPECTRUM, LAMP_XY_M, LEAF_R, LEAF_T,
+                                         PLANTS_PER_ROW, ROWS_PER_BENCH, STEM_R, bench, floor_grid, plant)
 
 
 def _grey_material(bpy, name, reflectance, transmittance=0.0, colour=(0.5, 0.5, 0.5)):
@@ -51,62 +44,6 @@ def _mesh_object(bpy, name, vertices, faces, materials, measure, material_indice
     return obj
 
 
-def _floor_grid():
-    (w, d), cell = FLOOR_SIZE_M, FLOOR_CELL_M
-    nx, ny = int(round(w / cell)), int(round(d / cell))
-    xs, ys = np.linspace(-w / 2, w / 2, nx + 1), np.linspace(-d / 2, d / 2, ny + 1)
-    vertices = [(x, y, 0.0) for y in ys for x in xs]
-    faces = [(j * (nx + 1) + i, j * (nx + 1) + i + 1, (j + 1) * (nx + 1) + i + 1, (j + 1) * (nx + 1) + i)
-             for j in range(ny) for i in range(nx)]
-    return vertices, faces
-
-
-def _box(centre, size):
-    """A closed box with outward (counter-clockwise seen from outside) quads."""
-    c, h = np.asarray(centre, float), 0.5 * np.asarray(size, float)
-    corners = [c + h * np.array([sx, sy, sz]) for sz in (-1, 1) for sy in (-1, 1) for sx in (-1, 1)]
-    faces = [(0, 2, 3, 1), (4, 5, 7, 6), (0, 1, 5, 4), (2, 6, 7, 3), (0, 4, 6, 2), (1, 3, 7, 5)]
-    return corners, faces
-
-
-def _bench(y):
-    """Top slab and four legs as one closed mesh (disjoint boxes)."""
-    (w, d), t, top = BENCH_SIZE_M, BENCH_THICKNESS_M, BENCH_HEIGHT_M
-    parts = [_box((0.0, y, top - t / 2), (w, d, t))]
-    leg_h = top - t
-    for sx in (-1, 1):
-        for sy in (-1, 1):
-            parts.append(_box((sx * (w / 2 - 0.1), y + sy * (d / 2 - 0.1), leg_h / 2), (0.05, 0.05, leg_h)))
-    vertices, faces = [], []
-    for v, f in parts:
-        faces += [tuple(i + len(vertices) for i in face) for face in f]
-        vertices += v
-    return vertices, faces
-
-
-def _plant(rng):
-    """A square stem (four side quads) and leaf quads spiralling up at 137.5°, tilted up 30°.
-    Returns vertices (plant base at the origin), faces, and the material index of each face
-    (0 stem, 1 leaf)."""
-    r, h = 0.006, PLANT_HEIGHT_M
-    vertices = [(sx * r, sy * r, z) for z in (0.0, h) for sx, sy in ((-1, -1), (1, -1), (1, 1), (-1, 1))]
-    faces = [(i, (i + 1) % 4, (i + 1) % 4 + 4, i + 4) for i in range(4)]
-    kinds = [0] * 4
-    for k in range(LEAVES):
-        z = h * (0.3 + 0.65 * k / (LEAVES - 1))
-        azimuth = math.radians(137.5 * k) + rng.uniform(-0.2, 0.2)
-        length, width, tilt = 0.2 * rng.uniform(0.85, 1.15), 0.07, math.radians(30.0)
-        along = np.array([math.cos(azimuth) * math.cos(tilt), math.sin(azimuth) * math.cos(tilt), math.sin(tilt)])
-        across = np.array([-math.sin(azimuth), math.cos(azimuth), 0.0]) * width / 2
-        base = np.array([0.0, 0.0, z]) + along * r
-        tip = base + along * length
-        first = len(vertices)
-        vertices += [tuple(base - across), tuple(base + across), tuple(tip + across), tuple(tip - across)]
-        faces.append((first, first + 3, first + 2, first + 1))  # normal up, towards the lamps
-        kinds.append(1)
-    return vertices, faces, kinds
-
-
 def build_scene(bpy, photons, seed):
     """Build the compartment in the current (empty) file; return the names of the bench objects."""
     scene = bpy.context.scene
@@ -117,16 +54,16 @@ def build_scene(bpy, photons, seed):
     bench_mat = _grey_material(bpy, "Bench top (R 0.3)", BENCH_R, colour=(0.6, 0.6, 0.6))
     stem_mat = _grey_material(bpy, "Stem (R 0.1)", STEM_R, colour=(0.2, 0.4, 0.1))
     leaf_mat = _grey_material(bpy, "Leaf (R 0.1, T 0.05)", LEAF_R, LEAF_T, colour=(0.1, 0.5, 0.1))
-    _mesh_object(bpy, "Floor", *_floor_grid(), [floor_mat], "FACE")
+    _mesh_object(bpy, "Floor", *floor_grid(), [floor_mat], "FACE")
     benches = []
     rng = np.random.default_rng(seed)
     for b, y in enumerate(BENCH_Y_M, start=1):
-        benches.append(_mesh_object(bpy, f"Bench {b}", *_bench(y), [bench_mat], "OBJECT").name)
+        benches.append(_mesh_object(bpy, f"Bench {b}", *bench(y), [bench_mat], "OBJECT").name)
         for row in range(ROWS_PER_BENCH):
             row_y = y + (row - (ROWS_PER_BENCH - 1) / 2) * 0.5
             for p in range(PLANTS_PER_ROW):
                 x = (p - (PLANTS_PER_ROW - 1) / 2) * (BENCH_SIZE_M[0] / PLANTS_PER_ROW)
-                v, f, kinds = _plant(rng)
+                v, f, kinds = plant(rng)
                 # Own mesh per plant: per-face results can only be written to unshared meshes.
                 obj = _mesh_object(bpy, f"Plant B{b}R{row + 1}P{p + 1}", v, f, [stem_mat, leaf_mat], "FACE", kinds)
                 obj.location = (x, row_y, BENCH_HEIGHT_M)

@@ -15,7 +15,7 @@ import math
 import colour
 import numpy as np
 
-from ..apps import demo_greenhouse as demo
+from . import greenhouse_geometry as geometry
 from ..core.optics.leaf_presets import leaf_preset
 from ..core.light.lamps import AreaLamp
 from ..core.optics.material import Material
@@ -25,7 +25,7 @@ from ..core.geometry.scene import Scene
 from ..core.geometry.sensor import sensor_grid
 from ..core.spectra.spectrum import Spectrum
 
-SENSOR_HEIGHT_M = demo.BENCH_HEIGHT_M + demo.PLANT_HEIGHT_M + 0.1
+SENSOR_HEIGHT_M = geometry.BENCH_HEIGHT_M + geometry.PLANT_HEIGHT_M + 0.1
 
 
 def led_spectrum() -> Spectrum:
@@ -55,42 +55,42 @@ def toplight_photometry(exponent=1.5, step_deg=5.0):
     return Photometry.from_table([0.0], gamma, cd[None, :], name=f"LED toplight cos^{exponent:g}")
 
 
-def greenhouse_scene(seed=1, lamp_power_w=demo.LAMP_POWER_W, sensors=True, lamps="bars") -> Scene:
+def greenhouse_scene(seed=1, lamp_power_w=geometry.LAMP_POWER_W, sensors=True, lamps="bars") -> Scene:
     """The compartment (module docstring); plants and the floor measured per polygon. ``lamps``:
     "bars" (the demo's 1.0 × 0.2 m Lambertian area lights) or "toplights" (point-like
     photometric luminaires, I ∝ cos^1.5 γ, at the same places and power)."""
     scene = Scene()
     leaf = leaf_preset("tomato").material("tomato leaf")
     stem = prospect_d(n=2.5, cab=30, car=6, cw=0.03, cm=0.02, extend_below_400_nm=True).material("stem")
-    floor = Material("concrete floor", reflectance=demo.FLOOR_R)
-    bench = Material("bench top", reflectance=demo.BENCH_R)
-    v, f = demo._floor_grid()
+    floor = Material("concrete floor", reflectance=geometry.FLOOR_R)
+    bench = Material("bench top", reflectance=geometry.BENCH_R)
+    v, f = geometry.floor_grid()
     tri, poly = _triangulate(f)
     scene.add_mesh("Floor", np.array(v), tri, floor, per_face=True, face_groups=poly)
     rng = np.random.default_rng(seed)
-    for b, y in enumerate(demo.BENCH_Y_M, start=1):
-        v, f = demo._bench(y)
+    for b, y in enumerate(geometry.BENCH_Y_M, start=1):
+        v, f = geometry.bench(y)
         scene.add_mesh(f"Bench {b}", np.array(v), _triangulate(f)[0], bench)
-        for row in range(demo.ROWS_PER_BENCH):
-            row_y = y + (row - (demo.ROWS_PER_BENCH - 1) / 2) * 0.5
-            for p in range(demo.PLANTS_PER_ROW):
-                x = (p - (demo.PLANTS_PER_ROW - 1) / 2) * (demo.BENCH_SIZE_M[0] / demo.PLANTS_PER_ROW)
-                v, f, kinds = demo._plant(rng)
+        for row in range(geometry.ROWS_PER_BENCH):
+            row_y = y + (row - (geometry.ROWS_PER_BENCH - 1) / 2) * 0.5
+            for p in range(geometry.PLANTS_PER_ROW):
+                x = (p - (geometry.PLANTS_PER_ROW - 1) / 2) * (geometry.BENCH_SIZE_M[0] / geometry.PLANTS_PER_ROW)
+                v, f, kinds = geometry.plant(rng)
                 turn = float(rng.uniform(0.0, 2.0 * math.pi))
                 c, s = math.cos(turn), math.sin(turn)
-                v = np.array(v) @ np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]]) + (x, row_y, demo.BENCH_HEIGHT_M)
+                v = np.array(v) @ np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]]) + (x, row_y, geometry.BENCH_HEIGHT_M)
                 tri, poly = _triangulate(f)
                 scene.add_mesh(f"Plant B{b}R{row + 1}P{p + 1}", v, tri, [stem, leaf], per_face=True,
                                face_materials=np.array(kinds)[poly], face_groups=poly)
         if sensors:
-            scene.add_sensor(f"PAR grid {b}", *sensor_grid(demo.BENCH_SIZE_M[0], demo.BENCH_SIZE_M[1], 8, 4,
+            scene.add_sensor(f"PAR grid {b}", *sensor_grid(geometry.BENCH_SIZE_M[0], geometry.BENCH_SIZE_M[1], 8, 4,
                                                            height_m=SENSOR_HEIGHT_M, centre=(0.0, y)))
     spectrum = led_spectrum()
-    for i, (x, y) in enumerate(demo.LAMP_XY_M, start=1):
+    for i, (x, y) in enumerate(geometry.LAMP_XY_M, start=1):
         if lamps == "toplights":
-            scene.add_lamp(PhotometricLamp(toplight_photometry(), (x, y, demo.LAMP_HEIGHT_M), spectrum=spectrum,
+            scene.add_lamp(PhotometricLamp(toplight_photometry(), (x, y, geometry.LAMP_HEIGHT_M), spectrum=spectrum,
                                            power=lamp_power_w, name=f"LED toplight {i}"))
         else:
-            scene.add_lamp(AreaLamp((x, y, demo.LAMP_HEIGHT_M), (0, 0, -1), lamp_power_w, size=demo.LAMP_SIZE_M,
+            scene.add_lamp(AreaLamp((x, y, geometry.LAMP_HEIGHT_M), (0, 0, -1), lamp_power_w, size=geometry.LAMP_SIZE_M,
                                     spectrum=spectrum, name=f"LED bar {i}"))
     return scene

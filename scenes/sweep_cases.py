@@ -12,7 +12,7 @@ from __future__ import annotations
 import datetime as _dt
 import math
 
-from ..apps import demo_greenhouse as demo
+from . import greenhouse_geometry as geometry
 from ..core.daylight.daylight_lamps import sun_and_sky
 from ..core.errors import InputError
 from ..core.light.lamp_presets import lamp_preset
@@ -21,7 +21,7 @@ from ..core.geometry.scene import Scene
 from .greenhouse import greenhouse_scene
 
 # The area the luminaires cover: both benches (4.0 m long, 1.2 m deep, centres 2 m apart).
-LAYOUT_SIZE_M = (demo.BENCH_SIZE_M[0], demo.BENCH_Y_M[1] - demo.BENCH_Y_M[0] + demo.BENCH_SIZE_M[1])
+LAYOUT_SIZE_M = (geometry.BENCH_SIZE_M[0], geometry.BENCH_Y_M[1] - geometry.BENCH_Y_M[0] + geometry.BENCH_SIZE_M[1])
 WAGENINGEN = (51.97, 5.67)  # latitude, longitude (degrees north, east)
 
 
@@ -39,7 +39,7 @@ def lamp_layout(spacing_m: float, size_m=LAYOUT_SIZE_M) -> list[tuple[float, flo
 
 
 def greenhouse_case(lamp="led_white_toplight", spacing_m=2.0, crop="tomato", when=None, *,
-                    mounting_height_m=demo.LAMP_HEIGHT_M, lamp_ppf_umol_s=None, latitude_deg=WAGENINGEN[0],
+                    mounting_height_m=geometry.LAMP_HEIGHT_M, lamp_ppf_umol_s=None, latitude_deg=WAGENINGEN[0],
                     longitude_deg=WAGENINGEN[1], utc_offset_h=None, tz=None, seed=1) -> Scene:
     """The compartment (module docstring) for one sweep case.
 
