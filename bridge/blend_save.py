@@ -29,10 +29,14 @@ class BlendSaveError(OSError):
     """The .blend could not be saved whole; the file on disk is unchanged."""
 
 
-def _uncompressed(data: bytes) -> bytes:
+def _uncompressed(data: bytes) -> bytes | None:
+    """The .blend's bytes, decompressed; None for a compressed file where zstandard is missing."""
     if not data.startswith(ZSTD_MAGIC):
         return data
-    import zstandard  # shipped with Blender (and a dependency of the PyPI bpy)
+    try:
+        import zstandard  # in Blender's own Python (and required by the PyPI bpy)
+    except ImportError:
+        return None
     try:
         return zstandard.ZstdDecompressor().stream_reader(io.BytesIO(data), read_across_frames=True).read()
     except zstandard.ZstdError as exc:
@@ -51,18 +55,23 @@ def _block_head_size(header: bytes) -> int:
 def check_blend_file(path) -> None:
     """Raise ValueError saying what is wrong unless ``path`` is a whole .blend (module docstring)."""
     data = _uncompressed(Path(path).read_bytes())
-    if not data.startswith(b"BLENDER"):
-        raise ValueError("it does not start with a .blend header")
-    size = _block_head_size(data[:17])
-    tail = data[-size:]
-    if len(data) < 17 + size or not tail.startswith(_ENDB):
-        raise ValueError("it does not end with the ENDB block (cut short)")
+    if data is not None:
+        _check_blocks(data)
     import bpy
     try:
         with bpy.data.libraries.load(str(path)) as (_source, _target):
             pass
     except OSError as exc:
         raise ValueError(f"Blender cannot read it ({str(exc).strip()})") from None
+
+
+def _check_blocks(data: bytes):
+    if not data.startswith(b"BLENDER"):
+        raise ValueError("it does not start with a .blend header")
+    size = _block_head_size(data[:17])
+    tail = data[-size:]
+    if len(data) < 17 + size or not tail.startswith(_ENDB):
+        raise ValueError("it does not end with the ENDB block (cut short)")
 
 
 def save_blend_verified(path=None) -> Path:

@@ -112,6 +112,10 @@ class OperatorSelf:
         self.reports.append((set(kinds), text))
 
     def __getattr__(self, name):
+        if not hasattr(self._cls, name) and hasattr(self._cls, "bl_idname"):  # an operator property: its default
+            import bpy
+            category, _, op = self._cls.bl_idname.partition(".")
+            return getattr(getattr(bpy.ops, category), op).get_rna_type().properties[name].default
         attr = getattr(self._cls, name)
         return attr.__get__(self) if callable(attr) and not isinstance(attr, type) else attr
 

@@ -205,3 +205,24 @@ def test_reports_on_a_full_disk_exit_1_and_leave_the_previous_set(blender, plane
     assert "No space left" in done.stderr and "Traceback" not in done.stderr
     after = {p.name: p.read_bytes() for p in out.iterdir() if not p.name.startswith(".")}
     assert after == before and not list(out.glob(STAGING_PREFIX + "*"))
+
+
+@pytest.mark.parametrize("compress", [True, False])
+def test_the_save_check_refuses_every_cut_short_copy(blender, tmp_path, compress):
+    """bridge.blend_save.check_blend_file on a whole .blend and on copies cut at 40 points, down to
+    the last byte (Blender's own reader accepts some of those: the ENDB check catches them)."""
+    from greenflux.bridge.blend_save import check_blend_file
+    whole = _black_plane_blend(blender, tmp_path / "whole.blend")
+    blender.ops.wm.save_as_mainfile(filepath=str(whole), compress=compress)
+    blender.ops.wm.read_factory_settings(use_empty=True)
+    data = whole.read_bytes()
+    check_blend_file(whole)
+    cut = tmp_path / "cut.blend"
+    for size in sorted({*range(0, len(data), max(len(data) // 40, 1)), len(data) - 1}):
+        cut.write_bytes(data[:size])
+        if compress and size >= len(data) - 64:
+            # the last bytes of a compressed file can be zstd's frame checksum or seek table, which
+            # decompression does not need: such a copy is whole, and Blender reads it
+            continue
+        with pytest.raises(ValueError):
+            check_blend_file(cut)

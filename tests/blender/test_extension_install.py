@@ -32,8 +32,11 @@ ROOT = Path(__file__).resolve().parents[2]
 SCENARIO = Path(__file__).resolve().parents[1] / "extension_scenario.py"
 LAMP_PRESET, LAMP_AT, SENSOR_Z = "led_white_toplight", np.array([0.0, 0.0, 2.3]), 0.3  # as in the scenario
 HEAVY_MODULES = ("colour", "scipy", "matplotlib", "moderngl", "glcontext", "PIL", "imageio")
+# Blender's own modules, and the site-packages Blender builds into its Python (numpy; zstandard, for
+# compressed .blend files: build_files/build_environment/cmake/python_site_packages.cmake), which the
+# PyPI bpy requires too.
 BLENDER_MODULES = {"bpy", "bpy_extras", "bmesh", "mathutils", "gpu", "gpu_extras", "blf", "bl_ui", "idprop",
-                   "addon_utils", "rna_prop_ui", "numpy"}
+                   "addon_utils", "rna_prop_ui", "numpy", "zstandard"}
 
 
 def _load(name, path):
