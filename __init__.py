@@ -25,6 +25,7 @@ _EXPORTS = {
     ".core.light.ies": ("write_ies",),
     ".core.light.lamp_presets": ("LampPreset", "lamp_preset", "lamp_presets"),
     ".core.light.lamps": ("AreaLamp", "PointLamp", "SpotLamp", "SunLamp"),
+    ".core.light.linear_lamp": ("LinearLamp",),
     ".core.optics.leaf_presets": ("leaf_preset", "leaf_presets"),
     ".core.optics.material": ("Material",),
     ".core.light.photometric_lamp": ("PhotometricLamp",),
@@ -33,15 +34,17 @@ _EXPORTS = {
     ".core.plant.plant_figures": ("dli_mol_m2_d", "eppfd", "par_w_m2", "ppfd", "pss", "red_far_red", "uniformity", "ypf"),
     ".core.optics.prospect": ("prospect_d",),
     ".core.results.result": ("TraceResult",),
-    ".core.geometry.scene": ("Mesh", "Scene"),
+    ".core.geometry.mesh": ("Mesh",),
+    ".core.geometry.scene": ("Scene",),
     ".core.geometry.sensor": ("Sensor", "par_meter", "sensor_grid"),
     ".core.settings": ("TraceSettings",),
     ".core.daylight.sky_lamp": ("SkyLamp",),
     ".core.trace_presets": ("trace_preset",),
     ".core.daylight.solar_position": ("solar_position",),
     ".core.spectra.spectrum": ("SpectralGrid", "Spectrum"),
-    ".gpu.estimate": ("LongTraceWarning", "estimate_trace"),
-    ".gpu.tracer": ("TraceJob", "trace"),
+    ".gpu.estimate": ("LongTraceWarning",),
+    ".gpu.trace_job": ("TraceJob",),
+    ".gpu.tracer": ("estimate_trace", "trace"),
 }
 __all__ = sorted(name for names in _EXPORTS.values() for name in names)
 __getattr__, __dir__ = lazy_attributes(__name__, globals(), _EXPORTS)

@@ -19,6 +19,7 @@ from bpy.props import (BoolProperty, EnumProperty, FloatProperty, IntProperty, P
                        StringProperty)
 
 from .core.optics.prospect import PARAMETER_RANGES, ProspectParameters
+from .core.settings import DEFAULT_PHOTONS, TraceSettings
 from .properties_daylight import GreenFluxDaylightSettings
 from .registry import register_classes, unregister_classes
 
@@ -104,8 +105,12 @@ def _reflectance_presets(self, context):
     return _ENUM_ITEMS["reflectance"]
 
 
+# The light model's defaults are TraceSettings' own (bridge/light_model.py maps the two).
+_TRACE = TraceSettings()
+
+
 class GreenFluxSceneSettings(bpy.types.PropertyGroup):
-    photons: IntProperty(name="Photons", default=1_000_000, min=1_000,
+    photons: IntProperty(name="Photons", default=DEFAULT_PHOTONS, min=1_000,
                          description="Photons emitted in total (with a target error: at most)")
     use_target_error: BoolProperty(name="Target Error", default=False,
                                    description="Trace until the objects' relative standard error reaches the "
@@ -116,7 +121,7 @@ class GreenFluxSceneSettings(bpy.types.PropertyGroup):
                                             "(objects absorbing under 0.1 % of the total excepted); 0.01 = 1 %")
     time_limit_s: FloatProperty(name="Time Limit", default=0.0, min=0.0,
                                 description="Stop after this many seconds whatever the error (0: no limit)")
-    max_depth: IntProperty(name="Max Depth", default=10, min=1, max=10_000,
+    max_depth: IntProperty(name="Max Depth", default=_TRACE.max_depth, min=1, max=10_000,
                            description="Surface interactions per photon; the rest is cut by depth")
     cutoff: EnumProperty(name="Cut-off", default="NONE", items=(
         ("NONE", "Depth only", "Photons end when absorbed, escaped or at max depth"),
@@ -126,18 +131,18 @@ class GreenFluxSceneSettings(bpy.types.PropertyGroup):
                              description="Fraction of a photon's initial power")
     roulette_threshold: FloatProperty(name="Roulette Threshold", default=0.01, min=0.0, max=0.999, precision=4,
                                       description="Fraction of a photon's initial power")
-    seed: IntProperty(name="Seed", default=1, min=0)
-    stratified: BoolProperty(name="Stratified Emission", default=True,
+    seed: IntProperty(name="Seed", default=_TRACE.seed, min=0)
+    stratified: BoolProperty(name="Stratified Emission", default=_TRACE.stratified,
                              description="Emit from a Sobol' sequence Owen-scrambled per batch: unbiased, less noise in direct light")
-    batches: IntProperty(name="Batches", default=16, min=2, max=4096,
+    batches: IntProperty(name="Batches", default=_TRACE.batches_asked, min=2, max=4096,
                          description="Independent batches the standard errors are estimated from")
-    wavelength_min_nm: FloatProperty(name="From", default=300.0, min=1.0, max=5000.0, unit="NONE",
+    wavelength_min_nm: FloatProperty(name="From", default=_TRACE.wavelengths.start_nm, min=1.0, max=5000.0, unit="NONE",
                                      description="Shortest traced wavelength, nm")
-    wavelength_max_nm: FloatProperty(name="To", default=800.0, min=2.0, max=5000.0,
+    wavelength_max_nm: FloatProperty(name="To", default=_TRACE.wavelengths.end_nm, min=2.0, max=5000.0,
                                      description="Longest traced wavelength, nm")
-    bucket_width_nm: FloatProperty(name="Bucket Width", default=5.0, min=1.0, max=100.0,
+    bucket_width_nm: FloatProperty(name="Bucket Width", default=_TRACE.wavelengths.width_nm, min=1.0, max=100.0,
                                    description="Width of each spectral bucket, nm")
-    spectral: EnumProperty(name="Spectral", default="AUTO", items=(
+    spectral: EnumProperty(name="Spectral", default=_TRACE.spectral.upper(), items=(
         ("AUTO", "Auto", "Grey scenes: exact per-lamp channels; otherwise full spectrum per photon"),
         ("FULL", "Full spectrum", "Every photon carries every bucket: best per-bucket spectra"),
         ("SAMPLED", "Sampled", "One bucket per photon: fastest for totals and PPFD")))

@@ -163,10 +163,10 @@ def prepare_trace(scene, out_dir, save=False, source=None) -> PreparedTrace:
     Call it with interrupts held (core.interrupts): the export runs Blender's callbacks."""
     import bpy
 
-    from ..bridge.components import trace_job
-    from ..bridge.export import ExportError, export_scene, settings_from_props
+    from ..bridge.export import ExportError, export_scene
+    from ..bridge.light_model import scene_settings
     from ..core.errors import InputError
-    from ..core.settings import TraceSettings
+    from ..gpu.tracer import make_job
 
     out_dir = Path(out_dir)
     _check_writable_dir(out_dir)
@@ -175,10 +175,9 @@ def prepare_trace(scene, out_dir, save=False, source=None) -> PreparedTrace:
         raise BatchInputError(f"--save: {bpy.data.filepath or 'the unsaved file'!r} is not writable "
                               f"(the file and its folder must be)")
     try:
-        options = settings_from_props(scene.greenflux)
-        settings = TraceSettings.make(**options)
-        exp = export_scene(bpy.context.evaluated_depsgraph_get(), scene)
-        job = trace_job(exp.scene, options, exp.components)
+        settings = scene_settings(scene)
+        exp = export_scene(bpy.context.evaluated_depsgraph_get(), scene, settings)
+        job = make_job(exp.scene, settings, exp.components)
     except (ExportError, InputError) as e:
         raise BatchInputError(str(e)) from None
     return PreparedTrace(scene, exp, job, settings, out_dir, save, source)
@@ -192,20 +191,20 @@ def finish_trace(run: PreparedTrace, progress=True):
     core.results.file_set; never the .blend) and is re-raised; one while the reports or the .blend are
     being replaced is acted on once they are whole."""
     from ..bridge.blend_save import save_blend_verified
-    from ..bridge.charts import store_results
-    from ..bridge.results import light_summary
+    from ..bridge.results import store_results, trace_document
     from ..core.interrupts import held_interrupts
     from ..core.results.report_files import write_reports
 
     exp, job = run.exp, run.job
     for warning in exp.warnings:
         print(f"greenflux: warning: {warning}", file=sys.stderr)
-    extra = {"source": {"blend_file": run.source, "scene": run.scene.name}, "warnings": list(exp.warnings)}
+    source = {"blend_file": run.source, "scene": run.scene.name}
 
     def reports(result):
+        """The results document (results.json, and with ``save`` the .blend's) and the report paths."""
         _entered("writing reports")
-        return write_reports(run.out_dir, result, run.objects,
-                             extra={**extra, **run_figures(result), **light_summary(exp, result)})
+        document = trace_document(exp, result, source)
+        return document, write_reports(run.out_dir, result, document)
 
     bar = ProgressBar(enabled=progress)
     with job:
@@ -220,18 +219,18 @@ def finish_trace(run: PreparedTrace, progress=True):
         except KeyboardInterrupt:
             bar.close()
             if job.batches_done >= 2:
-                paths = reports(job.result(partial=True))
+                _, paths = reports(job.result(partial=True))
                 print(f"greenflux: interrupted; partial results ({job.photons_done} photons) in "
                       f"{paths['json'].parent}, marked incomplete", file=sys.stderr)
             raise
         bar.close()
         result = job.result()
-    paths = reports(result)
+    document, paths = reports(result)
     if run.save:
         with held_interrupts():
             _entered("saving the .blend")
-            stored = store_results(run.scene, exp, result)
-            for warning in stored.get("warnings", [])[len(exp.warnings):]:  # those of writing back
+            stored = store_results(run.scene, exp, result, document)
+            for warning in stored["blender"]["warnings"]:  # those of writing back
                 print(f"greenflux: warning: {warning}", file=sys.stderr)
             try:
                 save_blend_verified()
@@ -248,24 +247,9 @@ def trace_current(scene, out_dir, save=False, progress=True, source=None):
     return finish_trace(run, progress=progress)
 
 
-def run_figures(result) -> dict:
-    """How the run ended and what it used, for ``results.json``: ``target_met`` (None for a
-    fixed-photon run), ``rel_error`` (of the stopping figure), ``stop_reason``, the target asked
-    for, GPU and host bytes per component and the shader's compiled-in features."""
-    s = result.settings
-    return {"target_met": result.target_met,
-            "rel_error": result.rel_error if math.isfinite(result.rel_error) else None,
-            "stop_reason": result.stop_reason,
-            "target": {"target_error": s.target_error, "time_limit_s": s.time_limit,
-                       "figure": list(s.target) if isinstance(s.target, tuple) else s.target,
-                       "photon_cap": s.photons if s.progressive else None},
-            "memory_bytes": {"gpu": dict(result.gpu_memory), "host": dict(result.host_memory)},
-            "features": dict(result.features)}
-
-
 def summary(result, objects, top=5, sensors=None, photoperiod_h=16.0) -> str:
-    """The ledger, the most absorbing reported objects and the sensors (``sensors``: the result's
-    "sensors" table, bridge.results.light_summary), for the terminal."""
+    """The ledger, the most absorbing reported objects and the sensors (``sensors``: the results
+    document's "sensors" table, core.results.result_document), for the terminal."""
     from ..core.plant.plant_figures import dli_mol_m2_d
 
     lines = [result.summary()]
@@ -334,8 +318,8 @@ def run(path, photons=None, seed=None, out=None, save=False, progress=True, targ
         if registered:
             from .. import unregister
             unregister()
-    from ..bridge.results import light_summary
-    print(summary(result, measured(exp), sensors=light_summary(exp, result).get("sensors"), photoperiod_h=photoperiod_h))
+    from ..bridge.results import trace_document
+    print(summary(result, measured(exp), sensors=trace_document(exp, result)["sensors"], photoperiod_h=photoperiod_h))
     print(f"results: {paths['json']}, {paths['csv']} and {len(paths['charts'])} spectrum chart(s) in {out}"
           + (f"; saved {path}" if save else ""))
     return EXIT_OK

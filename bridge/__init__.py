@@ -2,11 +2,13 @@
 
 ``export`` turns an evaluated depsgraph into a core :class:`~greenflux.core.geometry.scene.Scene`
 (with ``materials``, ``lights``/``luminaires``, ``sensors`` and ``daylight`` for the mappings it
-needs); ``components`` runs a trace split into light components batch by batch; ``results`` (with
-``sensors`` and ``charts``) writes a core result back onto the meshes; ``previews`` draws a light's
-distribution (``distribution``) and a leaf's optics (``optics``) when their settings change. Only
-the modules that take bpy data import bpy (lazily where they can); ``daylight``, ``distribution``,
-``optics``, ``components`` and ``luminaires`` are bpy-free.
+needs, the daylight's light components among them); ``light_model`` maps the panel's properties to
+one TraceSettings value and back (the trace itself, split into components or not, is
+gpu/tracer.py's job); ``results`` (with ``sensors`` and ``charts``) writes a core result back onto
+the meshes; ``previews`` draws a light's distribution (core.light.distribution_views) and a
+leaf's optics (``optics``) when their settings change; ``trace_outlook`` says what the last trace
+tells of the next. Only the modules that take bpy data import bpy (lazily where they can);
+``daylight``, ``optics``, ``light_model``, ``trace_outlook`` and ``luminaires`` are bpy-free.
 """
 
 from ..core.errors import InputError

@@ -1,16 +1,16 @@
 """Spectrum charts of a trace, packed into the .blend as images: one per measured object.
 
-The results panel shows the active object's chart: ``obj["greenflux_chart"]`` names an Image
-datablock, never a file, and the PNG is packed, so the chart is saved with the .blend and travels
-with it. :func:`render_charts` draws the PNGs (core.results.report_files.write_chart) into a folder the
-caller owns and removes; :func:`attach_charts` loads, packs and names them. An instanced object
-gets its instance's chart only when it is instanced once: with several instances no one chart is
-the object's (its totals are summed in the panel).
+Drawing and packing only; bridge.results.store_results decides when (it writes the whole result
+back). The results panel shows the active object's chart: ``obj["greenflux_chart"]`` names an
+Image datablock, never a file, and the PNG is packed, so the chart is saved with the .blend and
+travels with it. :func:`render_charts` draws the PNGs (core.results.report_files.write_chart) into
+a folder the caller owns and removes; :func:`attach_charts` loads, packs and names them. An
+instanced object gets its instance's chart only when it is instanced once: with several instances
+no one chart is the object's (its totals are summed in the panel).
 """
 
 from __future__ import annotations
 
-import tempfile
 from pathlib import Path
 
 from ..core.errors import GreenFluxError
@@ -44,11 +44,16 @@ def _chartable_object(object_name):
     return obj if obj is not None and obj.is_editable else None
 
 
-def render_charts(folder, result, entries) -> list[tuple[str, Path]]:
+def render_charts(folder, result, entries, files=None) -> list[tuple[str, Path]]:
     """Draw the chart PNG of every object that gets one (:func:`chart_owners`) into ``folder``;
-    returns ``[(object name, PNG path)]``. Touches nothing in the .blend."""
+    returns ``[(object name, PNG path)]``. ``files`` (result name → PNG file name, as the results
+    document's "chart") names the files, else they are named after the objects. Touches nothing
+    in the .blend."""
     owners = {obj: name for obj, name in chart_owners(entries).items() if _chartable_object(obj) is not None}
-    files = chart_file_names(owners)  # object names can hold characters no file system takes
+    if files is None:
+        files = chart_file_names(owners)  # object names can hold characters no file system takes
+    else:
+        files = {obj: files[name] for obj, name in owners.items()}
     charts = []
     for obj, name in owners.items():
         try:
@@ -106,17 +111,3 @@ def attach_charts(charts):
         obj[CHART_PROPERTY] = image.name
         images.append(image)
     return images
-
-
-def store_results(bl_scene, exp, result) -> dict:
-    """Write a finished trace into the .blend: face attributes and the result JSON
-    (bridge.results.write_results) plus the packed charts. Charts are drawn first, so that a
-    failure leaves the .blend as it was; their temporary PNG folder is removed afterwards."""
-    from .results import write_results
-
-    entries = [(o.name, o.object_name, o.is_instance) for o in exp.objects if o.measure != "NONE"]
-    with tempfile.TemporaryDirectory(prefix="greenflux-charts-") as folder:
-        charts = render_charts(folder, result, entries)
-        document = write_results(bl_scene, exp, result)
-        attach_charts(charts)
-    return document

@@ -25,15 +25,16 @@ import numpy as np
 
 from ..core.errors import InputError
 from ..core.geometry.scene import Scene
-from ..core.spectra.spectrum import SpectralGrid
-from . import ExportError, typed
+from ..core.settings import TraceSettings
+from . import ExportError
 from .daylight import SKY_NAME, SUN_NAME, daylight_components, daylight_lamps
+from .light_model import scene_settings
 from .lights import lamp_from_light
 from .luminaires import PhotometryFiles
 from .materials import DEFAULT_MATERIAL, MaterialCache, SpectrumFiles
 from .sensors import add_sensor
 
-__all__ = ["ExportError", "ExportedObject", "SceneExport", "export_scene", "settings_from_props"]
+__all__ = ["ExportError", "ExportedObject", "SceneExport", "export_scene"]
 
 
 @dataclass
@@ -57,23 +58,6 @@ class SceneExport:
     warnings: list = field(default_factory=list)  # str, each naming its object or light
     sensors: list = field(default_factory=list)  # bridge.sensors.ExportedSensor, in the order of scene.sensors
     components: dict | None = None  # light component -> lamp names, for a daylight trace
-
-
-def settings_from_props(props) -> dict:
-    """Keyword arguments of :meth:`greenflux.TraceSettings.make` from ``scene.greenflux``; with
-    ``use_target_error`` also ``target_error`` (photons then the upper bound), and ``time_limit``
-    where one is set."""
-    kwargs = dict(photons=int(props.photons), max_depth=int(props.max_depth), seed=int(props.seed),
-                wavelengths=(typed(props.wavelength_min_nm), typed(props.wavelength_max_nm),
-                             typed(props.bucket_width_nm)),
-                min_power=typed(props.min_power) if props.cutoff == "MIN_POWER" else 0.0,
-                roulette=typed(props.roulette_threshold) if props.cutoff == "ROULETTE" else 0.0,
-                spectral=props.spectral.lower(), batches=int(props.batches), stratified=bool(props.stratified))
-    if props.use_target_error:
-        kwargs["target_error"] = typed(props.target_error)
-    if props.time_limit_s > 0.0:
-        kwargs["time_limit"] = typed(props.time_limit_s)
-    return kwargs
 
 
 class _LocalMesh:
@@ -127,22 +111,20 @@ def _scope(props, bl_scene):
     return {obj.as_pointer() for obj in props.collection.all_objects}
 
 
-def export_scene(depsgraph, bl_scene) -> SceneExport:
+def export_scene(depsgraph, bl_scene, settings: TraceSettings | None = None) -> SceneExport:
     """The core scene of the evaluated ``depsgraph`` of ``bl_scene`` (whose ``greenflux`` settings
-    give the scope and the spectral grid materials are checked on); coordinates in metres
+    give the scope); materials are checked on the wavelength grid of ``settings``, the trace's
+    (default: those of ``scene.greenflux``, bridge.light_model). Coordinates in metres
     (``unit_settings.scale_length`` applied). Raises ExportError naming what is at fault."""
-    return _Exporter(depsgraph, bl_scene).run()
+    return _Exporter(depsgraph, bl_scene, settings).run()
 
 
 class _Exporter:
     """One export: walks the depsgraph's instances once, caching meshes, materials and files."""
 
-    def __init__(self, depsgraph, bl_scene):
+    def __init__(self, depsgraph, bl_scene, settings=None):
         self.depsgraph, self.props, self.bl_scene = depsgraph, bl_scene.greenflux, bl_scene
-        try:
-            grid = SpectralGrid.coerce(settings_from_props(self.props)["wavelengths"])
-        except InputError as exc:
-            raise ExportError(f"scene {bl_scene.name!r} light-model settings: {exc}") from None
+        grid = (settings or scene_settings(bl_scene)).wavelengths
         self.scale = float(bl_scene.unit_settings.scale_length)
         self.in_scope, self.view_layer = _scope(self.props, bl_scene), depsgraph.view_layer
         self.out = SceneExport(Scene())

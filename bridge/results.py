@@ -1,30 +1,40 @@
 """A core TraceResult written into the .blend, and shown on the model in false colour.
 
-Per-face figures become FACE-domain float attributes on the original meshes (names below,
-including net CO₂ assimilation ``greenflux_assimilation`` from each polygon's absorbed YPF);
-per-object spectra, the ledger, settings and timings go to ``scene.greenflux.result_json``; the
-spectrum charts are packed images (bridge.charts). All are saved with the .blend. The export
-triangulates Blender's polygons and tallies each polygon's triangles together (core face groups,
-``ExportedObject.polygon_of_triangle``), so per-face results are per polygon.
-Blender stores attributes as float32 (about 7 significant digits); the JSON keeps float64.
+:func:`store_results` is the one write-back: per-face figures become FACE-domain float attributes
+on the original meshes (names below, including net CO₂ assimilation ``greenflux_assimilation``
+from each polygon's absorbed YPF), the spectrum charts become packed images (bridge.charts draws
+and packs them), and the results document (core.results.result_document, the very document
+``python -m greenflux run`` writes as ``results.json``) goes to ``scene.greenflux.result_json``
+with its Blender addition under ``"blender"``:
 
-A trace split into light components (daylight: bridge.components) adds, per FACE object,
+- ``meshes``: mesh name → the GreenFlux attributes written on it;
+- ``charts``: object name → its chart image;
+- ``warnings``: what could not be written back (instances, meshes changed by modifiers, shared
+  meshes); the document's own ``warnings`` are the export's;
+- ``legend``: the false-colour range shown (:func:`store_legend`), once Show has run.
+
+All are saved with the .blend. The export triangulates Blender's polygons and tallies each
+polygon's triangles together (core face groups, ``ExportedObject.polygon_of_triangle``), so the
+result's per-face rows are per polygon. Blender stores attributes as float32 (about 7
+significant digits); the JSON keeps float64.
+
+A trace split into light components (a daylight scene's) adds, per FACE object,
 ``greenflux_absorbed_<component>`` (W) and ``greenflux_ppfd_absorbed_<component>``
-(µmol m⁻² s⁻¹) for "direct", "diffuse" and "lamps", and per object a "components" table in the
-JSON; sensors get their readings as bridge.sensors describes.
+(µmol m⁻² s⁻¹) for "direct", "diffuse" and "lamps"; sensors get their readings as bridge.sensors
+describes.
 """
 
 from __future__ import annotations
 
 import json
+import tempfile
 
 import numpy as np
 
-from ..core.plant.par import par_photon_flux_umol_s
-from ..core.results.report_files import plant_entry
-from .charts import remove_charts
+from ..core.results.result_document import BLENDER, result_document
+from .charts import attach_charts, remove_charts, render_charts
 from .daylight import DIFFUSE, DIRECT, LAMPS
-from .sensors import SENSOR_PPFD, SENSOR_UNITS, sensor_entry, sensor_writes
+from .sensors import SENSOR_PPFD, SENSOR_UNITS, sensor_writes
 
 ABSORBED = "greenflux_absorbed"
 ABSORBED_STDERR = "greenflux_absorbed_stderr"
@@ -41,28 +51,28 @@ ATTRIBUTES = tuple(UNITS) + (FALSE_COLOUR,)
 
 
 def polygon_figures(obj, result) -> dict:
-    """Per-polygon figures (float64) of an exported FACE object: absorbed W, its error, W/m² and
-    absorbed PPFD in µmol m⁻² s⁻¹ (PAR 400-700 nm photons, core.plant.par). The engine tallies each
-    polygon's triangles together (the export's face groups), so the errors are the polygons' own.
-    Zero-area polygons get 0 per area."""
-    n = int(obj.polygon_count)
-    area = np.asarray(obj.polygon_area_m2, dtype=np.float64)
-    absorbed = np.zeros(n)
-    rows = result.total(obj.name, per_face=True)
-    absorbed[: len(rows)] = rows  # polygons after the last traced one (no triangles) absorb nothing
-    stderr = np.zeros(n)
-    stderr[: len(rows)] = result.total_stderr(obj.name, per_face=True)
-    par = np.zeros(n)
-    par[: len(rows)] = par_photon_flux_umol_s(result.grid, result.absorbed(obj.name, per_face=True))
+    """Per-polygon figures (float64) of an exported FACE object, as the result gives them per
+    face row (one row per polygon: the export's face groups, so the errors are the polygons'
+    own): absorbed W and its error, W/m², absorbed PPFD in µmol m⁻² s⁻¹ (``result.ppfd``, PAR
+    400-700 nm, core.plant.par) and net CO₂ assimilation. Polygons after the last traced one (no
+    triangles) absorb nothing; zero-area polygons get 0 per area and no assimilation."""
+    n, name = int(obj.polygon_count), obj.name
+    area = np.asarray(obj.polygon_area_m2, dtype=np.float64)  # the result's row areas, padded to n
+    flat = area <= 0.0
 
-    def per_area(x):
-        return np.divide(x, area, out=np.zeros(n), where=area > 0.0)
+    def padded(rows, fill=0.0):
+        out = np.full(n, fill)
+        out[: len(rows)] = rows
+        return out
 
-    # Net CO₂ assimilation from each polygon's absorbed YPF per m² (core/plant/photosynthesis.py defaults).
-    assimilation = np.full(n, np.nan)
-    assimilation[: len(rows)] = result.assimilation_umol_co2_m2_s(obj.name, per_face=True)
-    assimilation[area <= 0.0] = np.nan
-    figures = {ABSORBED: absorbed, ABSORBED_STDERR: stderr, DENSITY: per_area(absorbed), PPFD: per_area(par),
+    absorbed = padded(result.total(name, per_face=True))
+    with np.errstate(divide="ignore", invalid="ignore"):  # zero-area rows: replaced below
+        ppfd = padded(result.ppfd(name, per_face=True))
+        # from each polygon's absorbed YPF per m² (core/plant/photosynthesis.py defaults)
+        assimilation = padded(result.assimilation_umol_co2_m2_s(name, per_face=True), np.nan)
+    ppfd[flat], assimilation[flat] = 0.0, np.nan
+    figures = {ABSORBED: absorbed, ABSORBED_STDERR: padded(result.total_stderr(name, per_face=True)),
+               DENSITY: np.divide(absorbed, area, out=np.zeros(n), where=~flat), PPFD: ppfd,
                ASSIMILATION: assimilation}
     for component, part in result.components.items():
         split = polygon_figures(obj, part)
@@ -70,57 +80,14 @@ def polygon_figures(obj, result) -> dict:
     return figures
 
 
-def _absorbed_entry(result, name) -> dict:
-    spectrum = result.absorbed(name)
-    return {"absorbed_w": result.total(name), "absorbed_stderr_w": result.total_stderr(name),
-            "absorbed_par_umol_s": float(par_photon_flux_umol_s(result.grid, spectrum)), **plant_entry(result, name)}
-
-
-def light_summary(exp, result) -> dict:
-    """The sensors' readings and the light components of a trace, JSON-ready (bpy-free):
-    ``{"sensors": {name: entry}, "components": {name: {"lamps", "emitted_w"}}}``, each only when
-    the trace has some."""
-    summary = {}
-    if exp.sensors:
-        summary["sensors"] = {s.name: sensor_entry(s, result) for s in exp.sensors}
-    if result.components:
-        summary["components"] = {c: {"lamps": list((exp.components or {}).get(c, ())),
-                                     "emitted_w": float(part.ledger["emitted"])}
-                                 for c, part in result.components.items()}
-    return summary
-
-
-def result_document(exp, result, warnings=()) -> dict:
-    """The JSON-ready figures of a trace (bpy-free): objects measured FACE or OBJECT, spectra in W
-    per bucket with 1-sigma errors, the energy ledger, settings, device and timings."""
-    objects = {}
-    for obj in exp.objects:
-        if obj.measure == "NONE":
-            continue
-        objects[obj.name] = {
-            **_absorbed_entry(result, obj.name),
-            "spectrum_w": result.absorbed(obj.name).tolist(), "spectrum_stderr_w": result.stderr(obj.name).tolist(),
-            "object_name": obj.object_name, "is_instance": bool(obj.is_instance), "measure": obj.measure}
-        if result.components:
-            objects[obj.name]["components"] = {c: _absorbed_entry(part, obj.name)
-                                               for c, part in result.components.items()}
-    s, grid = result.settings, result.grid
-    return {**light_summary(exp, result),
-        "objects": objects, "wavelengths_nm": grid.centres_nm.tolist(), "bucket_edges_nm": grid.edges_nm.tolist(),
-        "ledger": dict(result.ledger), "ledger_stderr": dict(result.ledger_stderr),
-        "settings": {"photons": s.photons, "max_depth": s.max_depth, "seed": s.seed,
-                     "wavelengths_nm": [grid.start_nm, grid.end_nm, grid.width_nm], "min_power": s.min_power,
-                     "roulette": s.roulette, "spectral": s.spectral, "spectral_used": result.spectral_strategy,
-                     "batches": s.batches},
-        "photons": result.photons, "partial": result.partial, "device": result.device,
-        "target_met": result.target_met, "rel_error": _finite_or_none(result.rel_error),
-        "stop_reason": result.stop_reason,
-        "timings": {k: float(v) for k, v in result.timings.items()},
-        "memory": {k: int(v) for k, v in result.memory.items()}, "warnings": list(warnings)}
-
-
-def _finite_or_none(x):
-    return None if x is None or not np.isfinite(x) else float(x)
+def trace_document(exp, result, source=None) -> dict:
+    """The results document (core.results.result_document) of a trace of the export ``exp``
+    (bpy-free): its objects measured FACE or OBJECT, its sensors, the lamps of each light
+    component and the export's warnings; ``source`` says which .blend and scene were traced."""
+    return result_document(
+        result, [(o.name, o.object_name, o.is_instance) for o in exp.objects if o.measure != "NONE"],
+        [(s.name, s.object_name, s.is_instance, s.two_sided) for s in exp.sensors],
+        component_lamps=exp.components, warnings=exp.warnings, source=source)
 
 
 def _set_face_floats(mesh, name, values):
@@ -133,15 +100,12 @@ def _set_face_floats(mesh, name, values):
     attr.data.foreach_set("value", np.ascontiguousarray(values, dtype=np.float32))
 
 
-def write_results(bl_scene, exp, result) -> dict:
-    """Replace the scene's GreenFlux results with ``result`` of the export ``exp``; return the
-    document stored in ``bl_scene.greenflux.result_json`` (its "warnings" name every FACE object
-    whose per-face figures could not be written to its mesh)."""
+def _object_writes(exp, result, warnings) -> list:
+    """``[(mesh, figures)]`` of every FACE object whose polygons fit its original mesh; a warning
+    for each that does not."""
     import bpy
 
-    warnings = []
-    figures = []  # (mesh, figures), all computed before the .blend is touched
-    written = set()
+    writes, written = [], set()
     for obj in exp.objects:
         if obj.measure != "FACE":
             continue
@@ -158,18 +122,41 @@ def write_results(bl_scene, exp, result) -> dict:
                             "with another measured object")
         else:
             written.add(mesh.name_full)
-            figures.append((mesh, polygon_figures(obj, result)))
-    figures += sensor_writes(exp, result, warnings, _original_mesh)
-    document = result_document(exp, result, list(exp.warnings) + warnings)
-    text = json.dumps(document)
-    clear_results(bl_scene)
-    for mesh, values in figures:
-        for name, array in values.items():
-            _set_face_floats(mesh, name, array)
-        mesh.update()
-    bl_scene.greenflux.result_json = text
+            writes.append((mesh, polygon_figures(obj, result)))
+    return writes
+
+
+def store_results(bl_scene, exp, result, document=None) -> dict:
+    """Replace the scene's GreenFlux results with ``result`` of the export ``exp``: attributes,
+    chart images and the stored document (module docstring). ``document`` is the trace's results
+    document when the caller has made it (``python -m greenflux run`` writes it as
+    ``results.json``), else :func:`trace_document` with the open file and ``bl_scene`` as source.
+    The figures, the charts and the JSON are made before the .blend is touched, so a failure there
+    leaves it as it was. Returns the stored document (with its "blender" addition)."""
+    import bpy
+
+    if document is None:
+        document = trace_document(exp, result, {"blend_file": bpy.data.filepath or None, "scene": bl_scene.name})
+    warnings = []
+    writes = _object_writes(exp, result, warnings) + sensor_writes(exp, result, warnings, _original_mesh)
+    json.dumps(document, allow_nan=False)  # fails here, not once the old results are gone
+    entries = [(name, e["object_name"], e["is_instance"]) for name, e in document["objects"].items()]
+    files = {name: e["chart"] for name, e in document["objects"].items() if e.get("chart")}
+    with tempfile.TemporaryDirectory(prefix="greenflux-charts-") as folder:
+        # the PNGs take the document's "chart" names (where Unpack writes them), when it has them
+        charts = render_charts(folder, result, entries, files if len(files) == len(entries) else None)
+        clear_results(bl_scene)
+        for mesh, values in writes:
+            for name, array in values.items():
+                _set_face_floats(mesh, name, array)
+            mesh.update()
+        images = attach_charts(charts)
+    stored = {**document, BLENDER: {"meshes": {mesh.name_full: sorted(values) for mesh, values in writes},
+                                    "charts": {obj: image.name for (obj, _), image in zip(charts, images)},
+                                    "warnings": warnings}}
+    bl_scene.greenflux.result_json = json.dumps(stored)
     bl_scene.greenflux.result_partial = result.partial
-    return document
+    return stored
 
 
 def _original_mesh(object_name):
@@ -203,6 +190,10 @@ def _result_meshes(bl_scene):
         obj = bpy.data.objects.get(name)
         if obj is not None and isinstance(obj.data, bpy.types.Mesh):
             meshes[obj.data.name_full] = obj.data
+    for name in ((load_document(bl_scene) or {}).get(BLENDER) or {}).get("meshes", ()):
+        mesh = bpy.data.meshes.get(name)  # written on, whatever its object is called now
+        if mesh is not None and mesh.library is None:
+            meshes.setdefault(mesh.name_full, mesh)
     return list(meshes.values())
 
 
@@ -224,11 +215,12 @@ def clear_results(bl_scene):
 
 
 def store_legend(bl_scene, attribute_name, lo, hi, units):
-    """Keep the false-colour range shown (for the results panel's legend) in the stored result."""
+    """Keep the false-colour range shown (for the results panel's legend) in the stored result's
+    Blender addition."""
     document = load_document(bl_scene)
     if document is not None:
-        document["legend"] = {"attribute": attribute_name, "lo": lo, "hi": hi, "units": units,
-                              "colormap": "viridis"}
+        document.setdefault(BLENDER, {})["legend"] = {"attribute": attribute_name, "lo": lo, "hi": hi,
+                                                      "units": units, "colormap": "viridis"}
         bl_scene.greenflux.result_json = json.dumps(document)
 
 

@@ -11,9 +11,10 @@ light. After the trace its mesh gets FACE attributes (per polygon, incident ligh
 - ``greenflux_irradiance``: irradiance over the traced range, W/m²;
 - with light components (a daylight trace) ``greenflux_ppfd_<component>`` for each.
 
-The result JSON's "sensors" table holds each sensor's mean PPFD (area-weighted) with its error,
-uniformity (min/avg, min/max of the cells' PPFD), YPF, R:FR, irradiance and the component split;
-the daily light integral is formed from the mean PPFD and ``scene.greenflux.photoperiod_h``.
+The results document's "sensors" table (core.results.result_document) holds each sensor's mean
+PPFD (area-weighted) with its error, uniformity (min/avg, min/max of the cells' PPFD), YPF, R:FR,
+irradiance and the component split; the daily light integral is formed from the mean PPFD and
+``scene.greenflux.photoperiod_h``.
 """
 
 from __future__ import annotations
@@ -23,7 +24,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..core.errors import InputError
-from ..core.plant.plant_figures import uniformity
 from . import ExportError
 
 SENSOR_PPFD = "greenflux_ppfd"
@@ -78,32 +78,6 @@ def sensor_figures(sensor: ExportedSensor, result) -> dict:
     for component, part in result.components.items():
         figures[f"{SENSOR_PPFD}_{component}"] = _padded(part.ppfd(name), n)
     return figures
-
-
-def _finite(x):
-    x = float(x)
-    return x if np.isfinite(x) else None
-
-
-def sensor_entry(sensor: ExportedSensor, result) -> dict:
-    """The result JSON's entry of one sensor (module docstring)."""
-    name = sensor.name
-    cells = np.asarray(result.ppfd(name), dtype=np.float64)
-    min_avg, min_max = uniformity(cells)
-    entry = {"object_name": sensor.object_name, "is_instance": bool(sensor.is_instance),
-             "two_sided": sensor.two_sided, "cells": int(cells.size),
-             "ppfd_umol_m2_s": float(result.ppfd(name, per_face=False)),
-             "ppfd_stderr_umol_m2_s": float(result.ppfd_stderr(name, per_face=False)),
-             "ppfd_min_umol_m2_s": float(cells.min()), "ppfd_max_umol_m2_s": float(cells.max()),
-             "uniformity_min_avg": _finite(min_avg), "uniformity_min_max": _finite(min_max),
-             "ypf_umol_m2_s": float(result.ypf(name, per_face=False)),
-             "red_far_red": _finite(result.red_far_red(name, per_face=False)),
-             "irradiance_w_m2": float(np.sum(result.irradiance(name, per_face=False)))}
-    if result.components:
-        entry["components"] = {c: {"ppfd_umol_m2_s": float(part.ppfd(name, per_face=False)),
-                                   "ppfd_stderr_umol_m2_s": float(part.ppfd_stderr(name, per_face=False))}
-                               for c, part in result.components.items()}
-    return entry
 
 
 def sensor_writes(exp, result, warnings, meshes_of) -> list:

@@ -44,7 +44,8 @@ class Outlook:
 
 def outlook(document: dict | None, photons: int, target_error: bool = False, time_limit_s: float = 0.0):
     """The Outlook of a trace of ``photons`` (the cap with ``target_error``) after the one
-    ``document`` (bridge.results.result_document) describes, or None without a usable one."""
+    ``document`` (the results document, core.results.result_document) describes, or None without a
+    usable one."""
     if not isinstance(document, dict):
         return None
     traced, seconds = document.get("photons"), (document.get("timings") or {}).get("trace_s")
@@ -53,6 +54,7 @@ def outlook(document: dict | None, photons: int, target_error: bool = False, tim
     speed = traced / seconds
     projected = photons / speed
     limited = 0.0 < time_limit_s < projected  # the time limit ends it first
-    memory = document.get("memory") or {}
-    return Outlook(time_limit_s if limited else projected, speed, memory.get("total"), memory.get("host_total"),
+    memory = document.get("memory_bytes") or {}
+    gpu, host = memory.get("gpu") or {}, memory.get("host") or {}
+    return Outlook(time_limit_s if limited else projected, speed, gpu.get("total"), host.get("total"),
                    upper_bound=bool(target_error) or limited)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 import numbers
-from dataclasses import dataclass
+from dataclasses import dataclass, field, fields
 
 from .errors import InputError
 from .spectra.spectrum import SpectralGrid
@@ -14,7 +14,7 @@ SPECTRAL_STRATEGIES = ("auto", "full", "sampled")
 # 64× headroom for the power gained by reweighting and roulette (a closure check catches the rest).
 MAX_BATCH_PHOTONS = 1 << 26
 # One dispatch's photons at most: GL guarantees 65 535 workgroups per dimension (GL 4.3,
-# GL_MAX_COMPUTE_WORK_GROUP_COUNT), of 64 photons each (gpu/tracer.py WORKGROUP_SIZE). Above it a
+# GL_MAX_COMPUTE_WORK_GROUP_COUNT), of 64 photons each (gpu/trace_plan.py WORKGROUP_SIZE). Above it a
 # dispatch fails with GL_INVALID_VALUE and traces nothing.
 MAX_DISPATCH_PHOTONS = 65_535 * 64
 MAX_SEED = 2**64 - 1
@@ -47,15 +47,22 @@ def _int(name, value, lo, hi=None):
 
 @dataclass(frozen=True)
 class TraceSettings:
-    """How to trace.
+    """How to trace: one validated value from the API, the panel (bridge/light_model.py) or a sweep
+    to the GPU. Every way of making one validates it, with errors that name the field: the
+    constructor, :meth:`make` and ``dataclasses.replace(settings, seed=2, photons=...)``, which
+    also plans the batches anew for the photons given. The defaults are those stated here.
 
-    photons: photons emitted in total (all lamps; each lamp gets a share proportional to its power).
+    photons: photons emitted in total (all lamps; each lamp gets a share proportional to its
+        power); None: 10^6, or with ``target_error`` an upper bound of 10^9.
     max_depth: surface interactions per photon; what is left after the last one is cut by depth.
     min_power: fraction of a photon's initial power below which it is cut (0 = never).
     roulette: fraction below which Russian roulette plays instead (unbiased; 0 = off).
     spectral: "full" (each photon carries every bucket), "sampled" (one bucket per photon), or
         "auto" (grey scenes: one spectral channel per lamp spectrum, exact; otherwise "full").
-    batches: independent batches the standard errors are estimated from.
+    batches_asked: independent batches the standard errors are estimated from, as asked for
+        (:meth:`make`'s ``batches``).
+    batches: the batches planned from it (not given): as many as asked, or more where the photons
+        need them (at most 2^26 photons a batch; progressive batches of a target-accuracy run).
     dispatch_photons: photons per GPU dispatch at most; within it each job sizes its dispatches
         to about 50 ms at the speed it measures (gpu/dispatch_pacing.py), well inside display
         watchdogs. Results do not depend on it.
@@ -73,64 +80,47 @@ class TraceSettings:
         tallies that absorbed anything: at least 95 % of them are at or below it), "sensors" (the
         largest relative error of the PPFD of the sensor cells that get at least 1e-3 of the
         brightest cell's), or a tuple of object names (the largest of their relative errors).
-    min_batches: batches before the first stopping check (``batches``, at least 16).
+    min_batches: batches before the first stopping check (planned, not given: ``batches_asked``,
+        at least 16).
     stratified: emission directions (or places on area lamps and the sun) from a Sobol' (0,2)-sequence
         Owen-scrambled anew per batch instead of independent random numbers: unbiased, and lower
         variance where direct light matters (see the README's measurement).
     """
 
-    photons: int = 10**6
+    photons: int | None = None
     max_depth: int = 10
     seed: int = 1
     wavelengths: SpectralGrid = SpectralGrid()
     min_power: float = 0.0
     roulette: float = 0.0
     spectral: str = "auto"
-    batches: int = 16
+    batches_asked: int = 16
     dispatch_photons: int = 1 << 18
     target_error: float | None = None
     time_limit: float | None = None
     target: str | tuple = "objects"
-    min_batches: int = 16
     stratified: bool = True
+    batches: int = field(init=False)
+    min_batches: int = field(init=False)
+
+    def __post_init__(self):
+        """Validate and normalise every field (frozen: set through object.__setattr__), then plan."""
+        checked = _checked(self)
+        for name, value in checked.items():
+            object.__setattr__(self, name, value)
 
     @classmethod
-    def make(cls, photons=None, max_depth=10, seed=1, wavelengths=(300, 800, 5), min_power=0.0,
-             roulette=0.0, spectral="auto", batches=16, dispatch_photons=1 << 18, *,
-             target_error=None, time_limit=None, target="objects", stratified=True):
-        """Validated settings. ``photons`` defaults to 10^6, or with ``target_error`` to an upper
-        bound of 10^9."""
-        target_error = _positive("target_error", target_error, hi=1.0)
-        time_limit = _positive("time_limit", time_limit)
-        target = _target(target)
-        if photons is None:
-            photons = DEFAULT_PHOTONS if target_error is None else DEFAULT_PHOTON_CAP
-        photons = _int("photons", photons, 1, 2**62)
-        max_depth = _int("max_depth", max_depth, 1, 10_000)
-        seed = _int("seed", seed, 0, MAX_SEED)
-        batches = _int("batches", batches, 2, 4096)
-        dispatch_photons = _int("dispatch_photons", dispatch_photons, 64, MAX_DISPATCH_PHOTONS)
-        grid = SpectralGrid.coerce(wavelengths)
-        for name, value in (("min_power", min_power), ("roulette", roulette)):
-            if not _is_real(value) or not math.isfinite(value) or not 0.0 <= value < 1.0:
-                raise InputError(f"{name} must be a fraction in [0, 1), got {value!r}")
-        if min_power and roulette:
-            raise InputError("choose min_power (biased cut) or roulette (unbiased), not both")
-        if spectral not in SPECTRAL_STRATEGIES:
-            raise InputError(f"spectral must be one of {SPECTRAL_STRATEGIES}, got {spectral!r}")
-        min_batches = max(batches, MIN_TARGET_BATCHES)
-        if target_error is not None or time_limit is not None:
-            size = progressive_batch_photons(photons)
-            batches = max(-(-photons // size), min_batches)
-        batches = max(batches, -(-photons // MAX_BATCH_PHOTONS))
-        if photons < 2:
-            raise InputError("photons must be at least 2 (standard errors need two batches)")
-        batches = min(batches, photons)
-        if not isinstance(stratified, bool):
-            raise InputError(f"stratified must be True or False, got {stratified!r}")
-        return cls(photons, max_depth, seed, grid, float(min_power), float(roulette), spectral,
-                   batches, dispatch_photons, target_error, time_limit, target, min(min_batches, batches),
-                   stratified)
+    def make(cls, photons=None, **settings) -> "TraceSettings":
+        """Validated settings from keywords as ``gf.trace`` takes them (``batches`` is the number
+        asked for: :attr:`batches_asked`); those not given take the defaults above."""
+        if "batches" in settings:
+            settings["batches_asked"] = settings.pop("batches")
+        given = {f.name for f in fields(cls) if f.init}
+        unknown = [name for name in settings if name not in given]
+        if unknown:
+            known = ", ".join(sorted(given - {"batches_asked"} | {"batches"}))
+            raise TypeError(f"no trace setting named {unknown[0]!r} (the settings: {known})")
+        return cls(photons, **settings)
 
     @property
     def progressive(self) -> bool:
@@ -147,6 +137,50 @@ def progressive_batch_photons(photon_cap: int) -> int:
     """Photons per batch of a target-accuracy run with upper bound ``photon_cap``: a fixed
     function of the cap (never of the machine's speed), so that a seed gives the same run."""
     return min(max(-(-photon_cap // MAX_PROGRESSIVE_BATCHES), MIN_PROGRESSIVE_BATCH), MAX_BATCH_PHOTONS)
+
+
+def _checked(s: TraceSettings) -> dict:
+    """The fields of ``s`` validated (InputError naming the field) and normalised, with the
+    batches planned from them (TraceSettings' docstring)."""
+    target_error = _positive("target_error", s.target_error, hi=1.0)
+    time_limit = _positive("time_limit", s.time_limit)
+    target = _target(s.target)
+    photons = s.photons
+    if photons is None:
+        photons = DEFAULT_PHOTONS if target_error is None else DEFAULT_PHOTON_CAP
+    out = dict(photons=_int("photons", photons, 1, 2**62), max_depth=_int("max_depth", s.max_depth, 1, 10_000),
+               seed=_int("seed", s.seed, 0, MAX_SEED), batches_asked=_int("batches", s.batches_asked, 2, 4096),
+               dispatch_photons=_int("dispatch_photons", s.dispatch_photons, 64, MAX_DISPATCH_PHOTONS),
+               wavelengths=SpectralGrid.coerce(s.wavelengths), target_error=target_error, time_limit=time_limit,
+               target=target)
+    for name in ("min_power", "roulette"):
+        value = getattr(s, name)
+        if not _is_real(value) or not math.isfinite(value) or not 0.0 <= value < 1.0:
+            raise InputError(f"{name} must be a fraction in [0, 1), got {value!r}")
+        out[name] = float(value)
+    if out["min_power"] and out["roulette"]:
+        raise InputError("choose min_power (biased cut) or roulette (unbiased), not both")
+    if s.spectral not in SPECTRAL_STRATEGIES:
+        raise InputError(f"spectral must be one of {SPECTRAL_STRATEGIES}, got {s.spectral!r}")
+    progressive = target_error is not None or time_limit is not None
+    out["batches"], out["min_batches"] = _planned_batches(out["photons"], out["batches_asked"], progressive)
+    if not isinstance(s.stratified, bool):
+        raise InputError(f"stratified must be True or False, got {s.stratified!r}")
+    return out
+
+
+def _planned_batches(photons: int, asked: int, progressive: bool) -> tuple[int, int]:
+    """(batches, min_batches): the batches asked for, more for a progressive run's equal batches
+    or where a batch would exceed MAX_BATCH_PHOTONS, at most one per photon."""
+    min_batches = max(asked, MIN_TARGET_BATCHES)
+    batches = asked
+    if progressive:
+        batches = max(-(-photons // progressive_batch_photons(photons)), min_batches)
+    batches = max(batches, -(-photons // MAX_BATCH_PHOTONS))
+    if photons < 2:
+        raise InputError("photons must be at least 2 (standard errors need two batches)")
+    batches = min(batches, photons)
+    return batches, min(min_batches, batches)
 
 
 def _positive(name, value, hi=None):

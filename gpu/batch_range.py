@@ -4,9 +4,10 @@ A fixed-photon run of B batches is a list of independent pieces: batch b traces 
 global indices from the sum of the earlier batches' sizes on, with the Sobol' scramble key of
 (seed, b), and its tallies are exact 64-bit integers (shaders/tally.glsl). So any process with the
 same scene and settings traces batch b to the same integers, and adding all B batches' integers
-to the statistics in batch order (TraceJob.add_batch) reproduces the one-process result bit for
-bit: same absorbed spectra, standard errors, ledger and sensor figures. Bit for bit assumes one
-kind of device and driver: two different GPUs may round a ray test differently.
+to the statistics in batch order (TraceAccumulator.add_batch, gpu/accumulator.py: no GL context
+needed) reproduces the one-process result bit for bit: same absorbed spectra, standard errors,
+ledger and sensor figures. Bit for bit assumes one kind of device and driver: two different GPUs
+may round a ray test differently.
 
 Target-accuracy runs (a target error or a time limit) decide after each batch whether to go on,
 from the batches so far; they are not split.
@@ -24,7 +25,8 @@ from ..core.errors import InputError
 from ..core.results.result import TraceResult
 from ..core.geometry.scene import Scene
 from ..core.settings import TraceSettings
-from .tracer import TraceJob
+from .accumulator import TraceAccumulator
+from .trace_job import TraceJob
 
 # One GL context per process (gpu/context.py); a worker running tasks on several threads takes
 # turns on it rather than making it current on two threads at once.
@@ -34,7 +36,7 @@ GL_LOCK = threading.Lock()
 @dataclass(frozen=True, eq=False)
 class BatchTallies:
     """Raw tallies of batches ``first`` .. ``stop - 1`` of the run ``settings`` plans: ``counts[i]``
-    is batch ``first + i``'s uint64 counts per tally binding (TraceJob.trace_batch). ``trace_s``:
+    is batch ``first + i``'s uint64 counts per tally binding (BatchTracer.trace_batch). ``trace_s``:
     seconds the batches took to trace; ``compile_s``, ``device`` and ``memory`` (GPU bytes) as in
     a TraceResult, from the process that traced them."""
 
@@ -83,7 +85,7 @@ def merge_batches(scene: Scene, settings: TraceSettings, parts) -> TraceResult:
     check_splittable(settings)
     parts = sorted(parts, key=lambda p: p.first)
     _check_cover(settings, parts)
-    job = TraceJob.merger(scene, settings)
+    job = TraceAccumulator(scene, settings)
     for part in parts:
         for i, counts in enumerate(part.counts):
             _check_layout(job, part.first + i, counts)
@@ -126,10 +128,10 @@ def _check_cover(settings: TraceSettings, parts: list):
         raise InputError(f"batches {expected}..{settings.batches - 1} are missing: every batch must be merged once")
 
 
-def _check_layout(job: TraceJob, batch: int, counts: dict):
+def _check_layout(job: TraceAccumulator, batch: int, counts: dict):
     """The tallies must have this scene's layout (the same objects, faces, sensors and channels)."""
     got = {b: np.asarray(c).shape for b, c in counts.items()}
-    want = {b: (n,) for b, n in job._tally_sizes.items()}
+    want = {b: (n,) for b, n in job.plan.tally_sizes.items()}
     if got != want:
         raise InputError(f"tallies of batch {batch} do not fit this scene (tally sizes {got}, expected {want}): "
                          "merge with the scene the batches were traced from")

@@ -20,7 +20,9 @@ from ..core.errors import InputError
 from ..core.results.result import TraceResult
 from ..core.geometry.scene import Scene
 from ..core.settings import TraceSettings
+from ..core.results.result_sum import sum_results
 from .batch_range import check_splittable, merge_batches, split_batches, trace_batches
+from .tracer import settings_given, split_components
 
 
 @contextlib.contextmanager
@@ -60,41 +62,32 @@ def worker_count(client) -> int:
     return max(1, len(client.scheduler_info().get("workers", {})))
 
 
-def trace_distributed(scene: Scene, *, photons=None, seed=1, max_depth=10, wavelengths=(300, 800, 5),
-                      min_power=0.0, roulette=0.0, spectral="auto", batches=16, dispatch_photons=1 << 18,
-                      stratified=True, target_error=None, time_limit=None, components=None,
-                      client=None, address=None, workers=2, tasks=None) -> TraceResult:
-    """``gf.trace`` on a Dask cluster: the same arguments and the same result bit for bit, with the
-    batches traced on the workers (module docstring). ``tasks``: batch ranges to trace (default:
-    one per worker, at most ``batches``). ``timings["trace_s"]`` adds up the workers' trace seconds,
-    ``timings["total_s"]`` is the wall-clock time of the call and ``timings["tasks"]`` the ranges.
+def trace_distributed(scene: Scene, photons=None, *, components=None, settings: TraceSettings | None = None,
+                      client=None, address=None, workers=2, tasks=None, **options) -> TraceResult:
+    """``gf.trace`` on a Dask cluster: the same settings (``options`` by name, or ``settings``)
+    and the same result bit for bit, with the batches traced on the workers (module docstring).
+    ``tasks``: batch ranges to trace (default: one per worker, at most ``batches``).
+    ``timings["trace_s"]`` adds up the workers' trace seconds, ``timings["total_s"]`` is the
+    wall-clock time of the call and ``timings["tasks"]`` the ranges.
 
     Target-accuracy runs (``target_error``, ``time_limit``) raise InputError: they cannot be split.
-    ``components`` traces each lamp group distributed in turn, as ``gf.trace`` does locally.
+    ``components`` traces each light component distributed in turn, split as ``gf.trace`` splits
+    them (gpu/tracer.py split_components).
     """
-    options = dict(max_depth=max_depth, min_power=min_power, roulette=roulette, spectral=spectral,
-                   batches=batches, dispatch_photons=dispatch_photons, stratified=stratified,
-                   target_error=target_error, time_limit=time_limit)
-    with dask_client(client, address, workers) as dask:
-        def run(sub, *, photons, seed, wavelengths, **opts):
-            return _trace_on(dask, sub, photons, seed, wavelengths, opts, tasks)
-        if components is not None:
-            from .component_trace import trace_components
-            return trace_components(scene, components, run, photons=photons, seed=seed, wavelengths=wavelengths,
-                                    **options)
-        return run(scene, photons=photons, seed=seed, wavelengths=wavelengths, **options)
-
-
-def _trace_on(client, scene: Scene, photons, seed, wavelengths, options: dict, tasks) -> TraceResult:
-    t0 = time.perf_counter()
-    settings = TraceSettings.make(photons, options["max_depth"], seed, wavelengths, options["min_power"],
-                                  options["roulette"], options["spectral"], options["batches"],
-                                  options["dispatch_photons"], target_error=options["target_error"],
-                                  time_limit=options["time_limit"], stratified=options["stratified"])
+    settings = settings_given(settings, photons, options)
     check_splittable(settings)
-    scene.check_traceable()
     if tasks is not None and (isinstance(tasks, bool) or not isinstance(tasks, int) or tasks < 1):
         raise InputError(f"tasks must be a whole number >= 1, got {tasks!r}")
+    with dask_client(client, address, workers) as dask:
+        if components is None:
+            return _trace_on(dask, scene, settings, tasks)
+        parts = split_components(scene, settings, components)
+        return sum_results({name: _trace_on(dask, part.scene, part.settings, tasks) for name, part in parts.items()})
+
+
+def _trace_on(client, scene: Scene, settings: TraceSettings, tasks) -> TraceResult:
+    t0 = time.perf_counter()
+    scene.check_traceable()
     ranges = split_batches(settings.batches, tasks or worker_count(client))
     parts = list(map_as_completed(client, _trace_range, (scene, settings), ranges))
     result = merge_batches(scene, settings, parts)  # in batch order, whatever order they finished in

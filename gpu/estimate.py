@@ -28,6 +28,7 @@ from dataclasses import dataclass
 
 from ..core.errors import InputError
 from ..core.spectra.spectrum import SpectralGrid
+from .contract import BINDING
 
 LONG_TRACE_S = 300.0  # a projected trace above this (a few minutes) warns
 HOST_LIMIT_ENV = "GREENFLUX_HOST_MEMORY_BYTES"
@@ -37,10 +38,14 @@ PACKING_BYTES_PER_TRIANGLE = 540
 LEDGER_ROWS = 7  # len(core.results.result.LEDGER_TERMS), not imported: the panels import this module
 HOST_PARTS = {"statistics": "figures and their errors", "batch": "one batch being added", "scene": "packed scene"}
 SOFTWARE_RENDERERS = ("llvmpipe", "softpipe", "swrast", "SwiftShader")
-# GPU buffers by what they hold (bindings as in shaders/trace.comp).
-MEMORY_COMPONENTS = {"bvh_nodes": (0,), "triangles": (1,), "triangle_info": (2, 3), "lamps": (4, 5, 11),
-                     "optics": (6,), "spectral_tables": (10,), "sensors": (12,), "instances": (14,)}
-TALLY_COMPONENTS = {"object_tallies": 7, "face_tallies": 8, "ledger": 9, "sensor_tallies": 13}
+# GPU buffers by what they hold (binding points: gpu/contract.py).
+MEMORY_COMPONENTS = {"bvh_nodes": (BINDING.BVH_NODES,), "triangles": (BINDING.TRIANGLES,),
+                     "triangle_info": (BINDING.TRI_INFO, BINDING.TRI_MATERIAL),
+                     "lamps": (BINDING.LAMPS, BINDING.LAMP_CDF, BINDING.DIRECTION_TABLES),
+                     "optics": (BINDING.OPTICS,), "spectral_tables": (BINDING.SPECTRAL_TABLE,),
+                     "sensors": (BINDING.SENSOR_GEOMETRY,), "instances": (BINDING.INSTANCES,)}
+TALLY_COMPONENTS = {"object_tallies": BINDING.OBJECT_TALLY, "face_tallies": BINDING.FACE_TALLY,
+                    "ledger": BINDING.LEDGER_TALLY, "sensor_tallies": BINDING.SENSOR_TALLY}
 
 
 class LongTraceWarning(UserWarning):
@@ -61,7 +66,7 @@ def gpu_memory(input_bytes: dict[int, int], tally_bytes: dict[int, int]) -> dict
 
 def statistics_elements(rows: int, faces: int, buckets: int, plant: int, cells: int = 0,
                         sensors: int = 0) -> dict[str, int]:
-    """float64 elements of each figure a batch adds to the statistics (gpu/tracer.py
+    """float64 elements of each figure a batch adds to the statistics (gpu/accumulator.py
     _accumulate): per object row, face row and sensor cell, per bucket, their totals and plant
     figures, and the ledger."""
     out = {"object": rows * buckets, "object_total": rows, "face": faces * buckets, "face_total": faces,
@@ -93,7 +98,7 @@ def host_memory(elements: dict[str, int], tally_slots: dict[int, int], channel_r
 
 @dataclass(frozen=True)
 class TraceLayout:
-    """The sizes a trace's memory follows (gpu/tracer.py TraceJob._layout): result rows per
+    """The sizes a trace's memory follows (gpu/trace_plan.py TracePlan.layout): result rows per
     object, face and sensor cell, spectral buckets and GPU channels, tally slots and input
     buffers per binding, triangles, and the per-face objects as (face rows, name)."""
 
@@ -277,13 +282,3 @@ def long_trace_message(settings, seconds: float, photons_per_s: float, device: s
             f"{photons_per_s:.3g} photons/s measured on {device.split(' | ')[0] or 'this device'}. "
             f"{shorten[0].upper()}{shorten[1:]} or a cut-off (roulette, min_power) shorten it; "
             f"long_trace_s (now {threshold_s:g} s) sets when this warns")
-
-
-def estimate_trace(scene, photons=None, **settings) -> TraceEstimate:
-    """The GPU and host memory a trace of ``scene`` with these settings (as ``gf.trace`` takes
-    them) needs, without tracing and without a GL context: the scene is packed and the job
-    planned as a trace would (so this costs what packing costs). The time is known only from a
-    speed measured on the device: :meth:`TraceJob.estimate` once the first dispatches have run."""
-    from ..core.settings import TraceSettings
-    from .tracer import TraceJob
-    return TraceJob.merger(scene, TraceSettings.make(photons, **settings)).estimate()

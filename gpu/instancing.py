@@ -21,9 +21,8 @@ from ..core.geometry.bvh import build_bvh
 from ..core.geometry.triangles import GeometryWarning, zero_area_faces
 from ..core.geometry.instances import transformed_box
 from ..core.geometry.scene import Scene
+from .contract import RECORD_VEC4S
 from .packing import BLOCKERS, NO_FACE_SLOT, pack_nodes
-
-INSTANCE_VEC4S = 8
 
 
 class _Prototype:
@@ -34,7 +33,7 @@ class _Prototype:
         self.depth = bvh.depth()
         self.build_s = bvh.build_seconds
         t = triangles[bvh.order]
-        packed = np.zeros((len(t), 3, 4), dtype=np.float32)
+        packed = np.zeros((len(t), RECORD_VEC4S.TRIANGLE, 4), dtype=np.float32)
         packed[:, 0, :3], packed[:, 1, :3], packed[:, 2, :3] = t[:, 0], t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]
         self.triangles = packed
         self.tri_info = tri_info[bvh.order]
@@ -132,7 +131,7 @@ class PackedInstancedGeometry:
         self.triangles = np.concatenate([p.triangles for p in prototypes])
         self.tri_info = np.concatenate([p.tri_info for p in prototypes])
         self.tri_material = np.concatenate([p.tri_material for p in prototypes])
-        out = np.zeros((len(records), INSTANCE_VEC4S, 4), dtype=np.float32)
+        out = np.zeros((len(records), RECORD_VEC4S.INSTANCE, 4), dtype=np.float32)
         for row, i in enumerate(top.order):
             p, forward, slot, face_base = records[i]
             inverse = np.linalg.inv(forward)

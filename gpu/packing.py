@@ -17,6 +17,7 @@ from ..core.geometry.triangles import GeometryWarning, zero_area_faces
 from ..core.optics.material import KIND_FRESNEL
 from ..core.geometry.scene import Scene
 from ..core.spectra.spectrum import SpectralGrid
+from .contract import RECORD_VEC4S
 
 UNITS_PER_PHOTON = 2**32
 NO_FACE_SLOT = 0xFFFFFFFF
@@ -77,7 +78,7 @@ class PackedGeometry:
         self.bvh_depth = bvh.depth()
         order = bvh.order
         t = tris[order]
-        packed = np.zeros((len(t), 3, 4), dtype=np.float32)
+        packed = np.zeros((len(t), RECORD_VEC4S.TRIANGLE, 4), dtype=np.float32)
         packed[:, 0, :3] = t[:, 0]
         packed[:, 1, :3] = t[:, 1] - t[:, 0]
         packed[:, 2, :3] = t[:, 2] - t[:, 0]
@@ -125,7 +126,7 @@ def pack_nodes(bvh) -> np.ndarray:
     """Inner nodes as 4 vec4 (left box + left code, right box + right code); root first."""
     inner = np.flatnonzero(bvh.count == 0)
     if len(inner) == 0:  # a single leaf: wrap it in a root whose right child no ray can meet
-        out = np.zeros((1, 4, 4), dtype=np.float32)
+        out = np.zeros((1, RECORD_VEC4S.BVH_NODE, 4), dtype=np.float32)
         out[0, 0, :3], out[0, 1, :3] = bvh.node_min[0], bvh.node_max[0]
         # A point box at (3e38, 3e38, 3e38): the slab test meets it only beyond t = 3e38 (the
         # traversal's t_max), as |1/d| >= 1 on every axis. (An inverted box, min > max, does not
@@ -143,7 +144,7 @@ def pack_nodes(bvh) -> np.ndarray:
     inner_index[inner] = _depth_first_rank(bvh)
     inner = inner[np.argsort(inner_index[inner])]
     left, right = bvh.left[inner], bvh.right[inner]
-    out = np.zeros((len(inner), 4, 4), dtype=np.float32)
+    out = np.zeros((len(inner), RECORD_VEC4S.BVH_NODE, 4), dtype=np.float32)
     out[:, 0, :3], out[:, 1, :3] = bvh.node_min[left], bvh.node_max[left]
     out[:, 2, :3], out[:, 3, :3] = bvh.node_min[right], bvh.node_max[right]
 
@@ -273,11 +274,11 @@ class PackedSensors:
         bvh = build_bvh(tris)
         self.bvh_depth = bvh.depth()
         t = tris[bvh.order]
-        packed = np.zeros((len(t), 3, 4), dtype=np.float32)
+        packed = np.zeros((len(t), RECORD_VEC4S.TRIANGLE, 4), dtype=np.float32)
         packed[:, 0, :3], packed[:, 1, :3], packed[:, 2, :3] = t[:, 0], t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]
         packed[:, 0, 3] = np.concatenate(slot)[bvh.order].astype(np.uint32).view(np.float32)
         packed[:, 1, 3] = np.concatenate(sided)[bvh.order]
         nodes = pack_nodes(bvh)
-        self.triangle_base = 4 * len(nodes)  # vec4 index of the first triangle
+        self.triangle_base = RECORD_VEC4S.BVH_NODE * len(nodes)  # vec4 index of the first triangle
         self.data = np.concatenate([nodes.reshape(-1, 4), packed.reshape(-1, 4)])
         self.triangle_count = len(t)

@@ -1,16 +1,19 @@
 """Assemble GLSL compute shaders from the files in ``shaders/``.
 
 A tiny preprocessor: ``#version`` first, then the ``#define`` block for the scene's features, then
-the entry file with its ``#include "piece.glsl"`` lines replaced by the pieces (each once). A
-``#line`` directive before every piece and after every include keeps compiler messages pointing at
-the real file and line; :func:`explain_compile_error` turns Mesa/NVIDIA "S:L" or "S(L)" locations
-back into ``file:line``.
+the GPU contract's names (gpu/contract.py: binding points, record strides, lamp kinds and their
+feature flags, ledger categories), then the entry file with its ``#include "piece.glsl"`` lines
+replaced by the pieces (each once). A ``#line`` directive before every piece and after every
+include keeps compiler messages pointing at the real file and line; :meth:`ShaderSource.explain`
+turns Mesa/NVIDIA "S:L" or "S(L)" locations back into ``file:line``.
 """
 
 from __future__ import annotations
 
 import re
 from pathlib import Path
+
+from .contract import define_lines as contract_lines
 
 SHADER_DIR = Path(__file__).resolve().parent.parent / "shaders"
 _INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"\s*$')
@@ -48,7 +51,8 @@ def _define_lines(defines: dict) -> list[str]:
 
 
 def assemble(entry: str, defines: dict | None = None, shader_dir: Path = SHADER_DIR) -> ShaderSource:
-    """Build the compute shader ``entry`` (a file in ``shader_dir``) with ``defines`` injected."""
+    """Build the compute shader ``entry`` (a file in ``shader_dir``) with ``defines`` and the GPU
+    contract injected."""
     files: list[str] = []
     out: list[str] = []
     seen: set[str] = set()
@@ -75,5 +79,5 @@ def assemble(entry: str, defines: dict | None = None, shader_dir: Path = SHADER_
 
     seen.add(entry)
     emit(entry)
-    header = ["#version 430", *_define_lines(defines or {})]
+    header = ["#version 430", *_define_lines(defines or {}), *contract_lines(defines)]
     return ShaderSource("\n".join(header + out) + "\n", files)

@@ -16,14 +16,14 @@ import time
 import bpy
 from bpy.props import BoolProperty
 
-from ..bridge.charts import store_results
-from ..bridge.components import trace_job
-from ..bridge.export import export_scene, settings_from_props
-from ..bridge.results import clear_results, false_colour, load_document, store_legend, \
+from ..bridge.export import export_scene
+from ..bridge.light_model import scene_settings
+from ..bridge.results import clear_results, false_colour, load_document, store_legend, store_results, \
     traced_meshes
 from ..bridge.trace_outlook import outlook
 from ..core.errors import GreenFluxError
 from ..gpu.estimate import LONG_TRACE_S
+from ..gpu.tracer import make_job
 
 TIMER_STEP_S = 0.05
 BATCH_BUDGET_S = 0.1
@@ -45,12 +45,14 @@ class TraceRun:
     """One trace from export to results. Construction exports and prepares the GPU job (raising
     ExportError/InputError/GLContextError with the object or file named); :meth:`step` runs
     batches; :meth:`finish` writes the results and the charts; :meth:`cancel` frees the GPU side
-    and writes nothing. A daylight scene is traced as light components (bridge.components)."""
+    and writes nothing. The job is gpu.tracer's, as ``gf.trace`` runs it: a daylight scene's is
+    split into light components (a ComponentJob)."""
 
     def __init__(self, depsgraph, bl_scene):
         self.bl_scene = bl_scene
-        self.exp = export_scene(depsgraph, bl_scene)
-        self.job = trace_job(self.exp.scene, settings_from_props(bl_scene.greenflux), self.exp.components)
+        settings = scene_settings(bl_scene)
+        self.exp = export_scene(depsgraph, bl_scene, settings)
+        self.job = make_job(self.exp.scene, settings, self.exp.components)
         self.t_start = time.perf_counter()
         self._noticed = False  # long_trace_notice said its line
 
@@ -166,7 +168,7 @@ class GREENFLUX_OT_trace(bpy.types.Operator):
         except ENGINE_ERRORS as exc:
             self.report({"ERROR"}, f"GreenFlux: {exc}")
             return {"CANCELLED"}
-        for warning in document["warnings"][len(run.exp.warnings):]:
+        for warning in document["blender"]["warnings"]:  # those of writing back; the export's are reported
             self.report({"WARNING"}, f"GreenFlux: {warning}")
         self.report({"INFO"}, summary)
         return {"FINISHED"}

@@ -1,8 +1,10 @@
 """The last trace's figures, read from ``scene.greenflux.result_json`` for the results panel.
 
-The Trace operator stores ``{"objects": {NAME: {"absorbed_w", "absorbed_stderr_w", "spectrum_w",
-"spectrum_stderr_w"}}, "wavelengths_nm": [...], "ledger": {...}}``. Everything here is bpy-free
-and cached on the JSON text, so a redraw costs a dictionary look-up, not a parse.
+The Trace operator stores the results document (core.results.result_document: ``{"objects":
+{NAME: {"absorbed_w", "absorbed_stderr_w", "absorbed_par_umol_s", "spectrum_w", ...}},
+"wavelengths_nm": [...], "ledger": {...}, "warnings": [...], ...}``) with its Blender addition
+under "blender" (bridge.results: the legend shown, the warnings of writing back). Everything here
+is bpy-free and cached on the JSON text, so a redraw costs a dictionary look-up, not a parse.
 """
 
 import functools
@@ -64,7 +66,16 @@ def _par_umol_s(result, spectrum_w):
     grid = _grid_of(result.get("wavelengths_nm", ()))
     if grid is None or len(spectrum_w) != grid.n_buckets:
         return None
-    return float(par_photon_flux_umol_s(grid, np.asarray(spectrum_w, dtype=np.float64)))
+    try:
+        return float(par_photon_flux_umol_s(grid, np.asarray(spectrum_w, dtype=np.float64)))
+    except InputError:  # a null (non-finite) bucket
+        return None
+
+
+def blender_addition(result) -> dict:
+    """The stored document's Blender addition (bridge.results), {} when it has none."""
+    addition = (result or {}).get("blender")
+    return addition if isinstance(addition, dict) else {}
 
 
 def _entry_par(result, entry):
@@ -134,7 +145,7 @@ def colour_scale_rows(text, attribute):
     mesh, stored by the Show operator as "legend"), or () when the model shows another
     attribute or none."""
     result, _ = parse_result(text)
-    legend = (result or {}).get("legend")
+    legend = blender_addition(result).get("legend")
     if not isinstance(legend, dict) or legend.get("attribute") != attribute:
         return ()
     try:
@@ -149,8 +160,10 @@ def colour_scale_rows(text, attribute):
 
 @functools.lru_cache(maxsize=4)
 def result_warnings(text):
-    """The warnings the trace stored with its result (objects whose figures could not be
-    written, for example), as strings."""
+    """The warnings the trace stored with its result, as strings: the export's (zero-area faces,
+    for example), then those of writing back (objects whose figures could not be written)."""
     result, _ = parse_result(text)
-    found = (result or {}).get("warnings", ())
-    return tuple(str(w) for w in found) if isinstance(found, list) else ()
+    found = []
+    for table in ((result or {}).get("warnings"), blender_addition(result).get("warnings")):
+        found += [str(w) for w in table] if isinstance(table, list) else []
+    return tuple(found)

@@ -7,8 +7,11 @@
 #define STACK_SIZE 64
 #endif
 
-layout(std430, binding = 0) readonly buffer BvhNodes { vec4 bvh_nodes[]; };
-layout(std430, binding = 1) readonly buffer Triangles { vec4 triangles[]; };
+#ifndef GF_CONTRACT
+#error the GPU contract (gpu/contract.py) is missing: assemble with gpu/shader_source.py
+#endif
+layout(std430, binding = BINDING_BVH_NODES) readonly buffer BvhNodes { vec4 bvh_nodes[]; };
+layout(std430, binding = BINDING_TRIANGLES) readonly buffer Triangles { vec4 triangles[]; };
 
 struct Hit { float t; int tri; float u; float v; int inst; };  // u, v: barycentrics; inst: instance or -1
 
@@ -31,7 +34,8 @@ uint node_visits = 0u, triangle_tests = 0u;
 // 1e-5 none of 1.2e7 (the overlap only lets the nearer of two faces win at a shared edge).
 #define BARY_EPS 1e-5
 void intersect_triangle(int t, vec3 o, vec3 d, int skip_tri, inout Hit hit) {
-    vec3 v0 = triangles[3 * t].xyz, e1 = triangles[3 * t + 1].xyz, e2 = triangles[3 * t + 2].xyz;
+    int at = TRIANGLE_VEC4S * t;
+    vec3 v0 = triangles[at].xyz, e1 = triangles[at + 1].xyz, e2 = triangles[at + 2].xyz;
     vec3 p = cross(d, e2);
     float det = dot(e1, p);
     if (abs(det) < 1e-30) return;
@@ -106,8 +110,8 @@ Hit trace_closest(vec3 o, vec3 d, int skip_tri) {
     int node = 0;
     while (true) {
         COUNT_VISIT;
-        vec4 a = bvh_nodes[4 * node], b = bvh_nodes[4 * node + 1];
-        vec4 c = bvh_nodes[4 * node + 2], e = bvh_nodes[4 * node + 3];
+        vec4 a = bvh_nodes[BVH_NODE_VEC4S * node], b = bvh_nodes[BVH_NODE_VEC4S * node + 1];
+        vec4 c = bvh_nodes[BVH_NODE_VEC4S * node + 2], e = bvh_nodes[BVH_NODE_VEC4S * node + 3];
         int left = floatBitsToInt(a.w), right = floatBitsToInt(b.w);
         float tl, tr;
         bool hl = slab(a.xyz, b.xyz, o, inv_d, hit.t, tl);

@@ -4,7 +4,10 @@
 // (DirectionTable.sample, .packed): at ``off``: row CDF (R = n_theta-1), cell CDFs (R × K,
 // K = n_phi-1), φ (n_phi, rad), θ (n_theta, rad), values (n_phi × n_theta), sin θ max per row (R).
 
-layout(std430, binding = 11) readonly buffer TableData { float table_data[]; };
+#ifndef GF_CONTRACT
+#error the GPU contract (gpu/contract.py) is missing: assemble with gpu/shader_source.py
+#endif
+layout(std430, binding = BINDING_DIRECTION_TABLES) readonly buffer TableData { float table_data[]; };
 
 // First index in [lo, lo+n) whose value exceeds u.
 uint table_search(uint lo, uint n, float u) {

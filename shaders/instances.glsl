@@ -8,9 +8,11 @@
 #ifndef TOP_STACK_SIZE
 #define TOP_STACK_SIZE 64
 #endif
-#define INSTANCE_VEC4S 8
 
-layout(std430, binding = 14) readonly buffer Instances { vec4 instances[]; };
+#ifndef GF_CONTRACT
+#error the GPU contract (gpu/contract.py) is missing: assemble with gpu/shader_source.py
+#endif
+layout(std430, binding = BINDING_INSTANCES) readonly buffer Instances { vec4 instances[]; };
 
 // Stack entries besides node indices (>= 0): an instance still to enter (-2 - instance), and the
 // mark that ends an instance's bottom-level walk (-1).
@@ -52,7 +54,7 @@ Hit trace_closest_instanced(vec3 o, vec3 d, int skip_tri, int skip_inst) {
             node = 0;
         }
         COUNT_VISIT;
-        int at = 4 * (node_base + node);
+        int at = BVH_NODE_VEC4S * (node_base + node);
         vec4 a = bvh_nodes[at], b = bvh_nodes[at + 1], c = bvh_nodes[at + 2], e = bvh_nodes[at + 3];
         int left = floatBitsToInt(a.w), right = floatBitsToInt(b.w);
         float tl, tr;
@@ -96,7 +98,8 @@ Hit trace_closest_instanced(vec3 o, vec3 d, int skip_tri, int skip_inst) {
 void instance_hit_geometry(Hit hit, out vec3 v0, out vec3 e1, out vec3 e2, out vec3 n, out uvec2 info) {
     int at = INSTANCE_VEC4S * hit.inst;
     vec4 f0 = instances[at + 3], f1 = instances[at + 4], f2 = instances[at + 5];
-    vec3 lv0 = triangles[3 * hit.tri].xyz, le1 = triangles[3 * hit.tri + 1].xyz, le2 = triangles[3 * hit.tri + 2].xyz;
+    int tri_at = TRIANGLE_VEC4S * hit.tri;
+    vec3 lv0 = triangles[tri_at].xyz, le1 = triangles[tri_at + 1].xyz, le2 = triangles[tri_at + 2].xyz;
     v0 = vec3(dot(f0.xyz, lv0) + f0.w, dot(f1.xyz, lv0) + f1.w, dot(f2.xyz, lv0) + f2.w);
     e1 = vec3(dot(f0.xyz, le1), dot(f1.xyz, le1), dot(f2.xyz, le1));
     e2 = vec3(dot(f0.xyz, le2), dot(f1.xyz, le2), dot(f2.xyz, le2));

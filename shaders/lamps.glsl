@@ -1,27 +1,26 @@
 // Photon emission. Lamp l = LAMP_STRIDE vec4: (origin, kind), (axis, p0), (u, p1), (v, group),
-// (table offset, n_phi, n_theta, -) as int bits, (half extents, -); kinds as in core/lamps.py.
+// (table offset, n_phi, n_theta, -) as int bits, (half extents, -); kind LAMP_<NAME> and stride
+// LAMP_VEC4S from gpu/contract.py.
 // Spot: p0 = cos outer angle, p1 = cos inner angle (soft edge starts). Sun and rect: origin =
 // corner, u and v = edge vectors. Disc: origin = centre, u and v = radius vectors. Point:
 // isotropic. Photometric: axis = nadir (γ = 0), u = C0, v = C90 directions; direction from the
 // candela table. Sky: origin = centre of the scene box, half extents its size; direction from the
 // sky table (axis = down, u = +x, v = +y), origin on the box face the photon enters through.
+// Linear: origin = start of the segment, axis = normal, u = the segment, v = binormal; a
+// tabulated transverse profile when vec4 4 gives a table (offset, n angles, 1).
 
-#define LAMP_POINT 0
-#define LAMP_SPOT 1
-#define LAMP_SUN 2
-#define LAMP_RECT 3
-#define LAMP_DISC 4
-#define LAMP_PHOTOMETRIC 5
-#define LAMP_SKY 6
-#define LAMP_STRIDE 6u
+#define LAMP_STRIDE uint(LAMP_VEC4S)
 
 #ifndef HAS_SOFT_SPOT
 #define HAS_SOFT_SPOT 1
 #endif
 
-layout(std430, binding = 4) readonly buffer Lamps { vec4 lamps[]; };
+#ifndef GF_CONTRACT
+#error the GPU contract (gpu/contract.py) is missing: assemble with gpu/shader_source.py
+#endif
+layout(std430, binding = BINDING_LAMPS) readonly buffer Lamps { vec4 lamps[]; };
 // Cumulative selection probability per lamp (proportional to power), last entry 1.
-layout(std430, binding = 5) readonly buffer LampCdf { float lamp_cdf[]; };
+layout(std430, binding = BINDING_LAMP_CDF) readonly buffer LampCdf { float lamp_cdf[]; };
 
 const float TWO_PI = 6.283185307179586;
 
@@ -140,6 +139,29 @@ void emit_photon(uint l, vec2 first, inout Rng rng, out vec3 origin, out vec3 di
         vec3 q = vec3(2.0 * rng_float(rng) - 1.0, 2.0 * rng_float(rng) - 1.0, 2.0 * rng_float(rng) - 1.0);
         q[axis_] = dir[axis_] < 0.0 ? 1.0 : -1.0;
         origin = p0.xyz + q * h - dir * (1e-3 * max(max(h.x, h.y), h.z));
+    }
+#endif
+#if HAS_LINEAR
+    if (kind == LAMP_LINEAR) {
+        // I(ψ, λ) = I⊥(ψ) cos λ (core/light/linear_lamp.py): a uniform point of the segment; ψ from
+        // I⊥ (cosine: sin ψ uniform on [-1, 1]; a table: cell by its CDF, then the linear inverse);
+        // s = sin λ, density √(1 - s²), as the x of a uniform point of the unit disc.
+        origin = p0.xyz + p2.xyz * first.x;
+        uvec3 table = floatBitsToUint(lamps[LAMP_STRIDE * l + 4u].xyz);
+        float sin_p, cos_p;
+        if (table.y > 0u) {  // at table.x: cell CDF (n - 1), angles (n, rad), values (n)
+            uint cells = table.y - 1u, angle_at = table.x + cells, value_at = angle_at + table.y;
+            uint j = table_search(table.x, cells, first.y);
+            float t = linear_inverse(rng_float(rng), table_data[value_at + j], table_data[value_at + j + 1u]);
+            float psi = mix(table_data[angle_at + j], table_data[angle_at + j + 1u], t);
+            sin_p = sin(psi);
+            cos_p = cos(psi);
+        } else {
+            sin_p = 2.0 * first.y - 1.0;
+            cos_p = sqrt(max(0.0, 1.0 - sin_p * sin_p));
+        }
+        float s = sqrt(rng_float(rng)) * cos(TWO_PI * rng_float(rng)), c = sqrt(max(0.0, 1.0 - s * s));
+        dir = normalize(normalize(p2.xyz) * s + (p1.xyz * cos_p + p3.xyz * sin_p) * c);
     }
 #endif
 }

@@ -10,14 +10,17 @@
 #define SENSOR_STACK_SIZE 64
 #endif
 
-layout(std430, binding = 12) readonly buffer SensorGeometry { vec4 sensor_geometry[]; };
-layout(std430, binding = 13) buffer SensorTally { uint sensor_tally[]; };
+#ifndef GF_CONTRACT
+#error the GPU contract (gpu/contract.py) is missing: assemble with gpu/shader_source.py
+#endif
+layout(std430, binding = BINDING_SENSOR_GEOMETRY) readonly buffer SensorGeometry { vec4 sensor_geometry[]; };
+layout(std430, binding = BINDING_SENSOR_TALLY) buffer SensorTally { uint sensor_tally[]; };
 
 // Cell of sensor triangle t crossed by the segment o + s d, 0 < s < t_max, or -1. Exact
 // barycentric bounds (no BARY_EPS): cells share edges, and a widened test would count a ray
 // along an edge twice.
 int sensor_cell(int t, vec3 o, vec3 d, float t_max) {
-    int at = SENSOR_TRI_BASE + 3 * t;
+    int at = SENSOR_TRI_BASE + TRIANGLE_VEC4S * t;
     vec4 a = sensor_geometry[at], b = sensor_geometry[at + 1], c = sensor_geometry[at + 2];
     vec3 p = cross(d, c.xyz);
     float det = dot(b.xyz, p);
@@ -50,8 +53,8 @@ void record_sensors(vec3 o, vec3 d, float t_max, SENSOR_POWER) {
     int sp = 0;
     int node = 0;
     while (true) {
-        vec4 a = sensor_geometry[4 * node], b = sensor_geometry[4 * node + 1];
-        vec4 c = sensor_geometry[4 * node + 2], e = sensor_geometry[4 * node + 3];
+        vec4 a = sensor_geometry[BVH_NODE_VEC4S * node], b = sensor_geometry[BVH_NODE_VEC4S * node + 1];
+        vec4 c = sensor_geometry[BVH_NODE_VEC4S * node + 2], e = sensor_geometry[BVH_NODE_VEC4S * node + 3];
         int left = floatBitsToInt(a.w), right = floatBitsToInt(b.w);
         float tl, tr;
         // A one-leaf tree is packed with an inverted empty right box (gpu/packing.py pack_nodes),

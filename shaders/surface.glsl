@@ -25,19 +25,24 @@
 uniform uint u_optics_params_base;  // index of the first material's parameters in optics[]
 #define MANY_EVENTS (HAS_SPECULAR || HAS_DIRECT_TRANSMISSION)
 
-layout(std430, binding = 2) readonly buffer TriInfo { uvec2 tri_info[]; };      // (object, face slot or ~0u)
-layout(std430, binding = 3) readonly buffer TriMaterial { uint tri_material[]; };          // per triangle
+#ifndef GF_CONTRACT
+#error the GPU contract (gpu/contract.py) is missing: assemble with gpu/shader_source.py
+#endif
+layout(std430, binding = BINDING_TRI_INFO) readonly buffer TriInfo { uvec2 tri_info[]; };  // (object, face slot or ~0u)
+layout(std430, binding = BINDING_TRI_MATERIAL) readonly buffer TriMaterial { uint tri_material[]; };  // per triangle
 // (material, channel, side): absorptance A, then the cumulative shares of the scattered light up
 // to diffuse R, specular R, diffuse T (A formed in float64 on the host, so a tiny absorptance next
 // to R ~ 1 survives float32; see gpu/packing.py shader_optics). A Fresnel cover's record holds its
 // internal transmittance at normal incidence in x. After all records: per material (kind,
 // shininess or -1 for a mirror, refractive index, haze).
-layout(std430, binding = 6) readonly buffer Optics { vec4 optics[]; };
+layout(std430, binding = BINDING_OPTICS) readonly buffer Optics { vec4 optics[]; };
 #if SPECTRAL_FULL
-layout(std430, binding = 10) readonly buffer LampUnits { uint64_t lamp_units[]; };  // (lamp, channel) initial power
+// (lamp, channel) initial power
+layout(std430, binding = BINDING_SPECTRAL_TABLE) readonly buffer LampUnits { uint64_t lamp_units[]; };
 #endif
 #if SPECTRAL_SAMPLED
-layout(std430, binding = 10) readonly buffer ChannelCdf { float channel_cdf[]; };  // (lamp, channel) cumulative
+// (lamp, channel) cumulative
+layout(std430, binding = BINDING_SPECTRAL_TABLE) readonly buffer ChannelCdf { float channel_cdf[]; };
 uint pick_channel(uint lamp, float u) {
     uint lo = uint(N_CHANNELS) * lamp, hi = lo + uint(N_CHANNELS) - 1u;
     while (lo < hi) {

@@ -10,24 +10,19 @@
 #define N_LAMPS 1
 #endif
 
-// Ledger categories, each N_CHANNELS slots; then one photon count per lamp; then ray segments.
-#define LEDGER_ESCAPED 0
-#define LEDGER_CUT_DEPTH 1
-#define LEDGER_CUT_POWER 2
-#define LEDGER_ROULETTE_LOST 3
-#define LEDGER_ROULETTE_GAIN 4
-#define LEDGER_REWEIGHT_LOST 5
-#define LEDGER_REWEIGHT_GAIN 6
-#define LEDGER_EMITTED 7  // tallied only when the photon's bucket is sampled
-#define LEDGER_CATEGORIES 8
+#ifndef GF_CONTRACT
+#error the GPU contract (gpu/contract.py) is missing: assemble with gpu/shader_source.py
+#endif
+// Ledger: the categories LEDGER_<NAME> (gpu/contract.py), each N_CHANNELS slots; then one photon
+// count per lamp; then ray segments. LEDGER_EMITTED is tallied only when a photon's bucket is sampled.
 #define LEDGER_LAMP_COUNT (LEDGER_CATEGORIES * N_CHANNELS)
 #define LEDGER_SEGMENTS (LEDGER_LAMP_COUNT + N_LAMPS)
 
-layout(std430, binding = 7) buffer ObjectTally { uint object_tally[]; };
-layout(std430, binding = 8) buffer FaceTally { uint face_tally[]; };
-layout(std430, binding = 9) buffer LedgerTally { uint ledger_tally[]; };
-#if COUNT_TRAVERSAL
-layout(std430, binding = 15) buffer TraversalTally { uint traversal_tally[]; };  // node visits, triangle tests
+layout(std430, binding = BINDING_OBJECT_TALLY) buffer ObjectTally { uint object_tally[]; };
+layout(std430, binding = BINDING_FACE_TALLY) buffer FaceTally { uint face_tally[]; };
+layout(std430, binding = BINDING_LEDGER_TALLY) buffer LedgerTally { uint ledger_tally[]; };
+#if COUNT_TRAVERSAL  // node visits, triangle tests
+layout(std430, binding = BINDING_TRAVERSAL_TALLY) buffer TraversalTally { uint traversal_tally[]; };
 #endif
 
 #define TALLY_ADD(buf, slot, value) {                                   \

@@ -27,27 +27,7 @@
 #ifndef USE_MIN_POWER
 #define USE_MIN_POWER 0
 #endif
-#ifndef HAS_POINT
-#define HAS_POINT 1
-#endif
-#ifndef HAS_SPOT
-#define HAS_SPOT 1
-#endif
-#ifndef HAS_SUN
-#define HAS_SUN 1
-#endif
-#ifndef HAS_RECT
-#define HAS_RECT 1
-#endif
-#ifndef HAS_DISC
-#define HAS_DISC 1
-#endif
-#ifndef HAS_PHOTOMETRIC
-#define HAS_PHOTOMETRIC 1
-#endif
-#ifndef HAS_SKY
-#define HAS_SKY 1
-#endif
+// Lamp kinds: HAS_<KIND> from gpu/contract.py LAMP_KINDS, 1 unless the features say otherwise.
 #ifndef HAS_SENSORS
 #define HAS_SENSORS 0
 #endif
@@ -193,8 +173,8 @@ void main() {
         uvec2 info;
         instance_hit_geometry(hit, v0, e1, e2, n, info);
 #else
-        vec3 v0 = triangles[3 * hit.tri].xyz;
-        vec3 e1 = triangles[3 * hit.tri + 1].xyz, e2 = triangles[3 * hit.tri + 2].xyz;
+        vec3 v0 = triangles[TRIANGLE_VEC4S * hit.tri].xyz;
+        vec3 e1 = triangles[TRIANGLE_VEC4S * hit.tri + 1].xyz, e2 = triangles[TRIANGLE_VEC4S * hit.tri + 2].xyz;
         vec3 n = normalize(cross(e1, e2));
         uvec2 info = tri_info[hit.tri];
 #endif

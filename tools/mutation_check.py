@@ -44,7 +44,7 @@ MUTATIONS = (
     Mutation("Phong exponent 1/(n+1) -> 1/(n+2)", "shaders/trace.comp",
              "1.0 / (shininess + 1.0)", "1.0 / (shininess + 2.0)",
              ("tests/gpu/test_scattering_directions.py",)),
-    Mutation("ledger closure 1e-12 -> 1e-3", "gpu/tracer.py",
+    Mutation("ledger closure 1e-12 -> 1e-3", "gpu/ledger_closure.py",
              "> 1e-12 * scale + 64.0", "> 1e-3 * scale + 64.0",
              ("tests/gpu/test_ledger_independent.py", "tests/gpu/test_extremes.py")),
     Mutation("Sobol' points digitally shifted, not Owen-scrambled", "shaders/rng.glsl",

@@ -33,11 +33,12 @@ class SkyLamp(Lamp):
     geographic north from the scene's +y axis, counter-clockwise seen from above.
     """
 
+    kind = SKY
+
     def __init__(self, model="cie_overcast", diffuse_horizontal_irradiance=None, *, photon_flux_umol_s=None,
                  spectrum=None, sun_zenith_deg=None, sun_azimuth_deg=None, north_deg=0.0, resolution_deg=1.0,
                  name="sky"):
         super().__init__(diffuse_horizontal_irradiance, photon_flux_umol_s, spectrum, name)
-        self.kind = SKY
         if model not in SKY_MODELS:
             raise InputError(f"lamp {name!r}: unknown sky model {model!r}; choose one of {', '.join(SKY_MODELS)}")
         self.model = model

@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InputError
-from .scene import Mesh
+from .mesh import Mesh
 
 
 def affine(transform, name) -> np.ndarray:
@@ -50,7 +50,7 @@ def prototype_box(mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
 
 
 class Instance:
-    """One placed copy of ``prototype`` (a :class:`~greenflux.core.geometry.scene.Mesh` in its own frame)."""
+    """One placed copy of ``prototype`` (a :class:`~greenflux.core.geometry.mesh.Mesh` in its own frame)."""
 
     def __init__(self, name, prototype: Mesh, transform, per_face=False, measured=True):
         if not isinstance(name, str) or not name:

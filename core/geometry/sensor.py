@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InputError
-from .scene import checked_geometry
+from .mesh import checked_geometry
 
 
 class Sensor:

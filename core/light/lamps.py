@@ -18,10 +18,8 @@ from ..errors import InputError
 from ..spectra.spectrum import Spectrum, SpectralGrid
 from ..spectra.units import spectrum_watts_per_umol_s
 
-# Emitter codes shared with shaders/lamps.glsl.
-POINT, SPOT, SUN, RECT, DISC, PHOTOMETRIC, SKY = 0, 1, 2, 3, 4, 5, 6
-KIND_NAMES = {POINT: "point", SPOT: "spot", SUN: "sun", RECT: "rect", DISC: "disc", PHOTOMETRIC: "photometric",
-              SKY: "sky"}
+# Emitter kinds: each names its entry of gpu/contract.py LAMP_KINDS (shader id and feature flag).
+POINT, SPOT, SUN, RECT, DISC, PHOTOMETRIC, SKY = "point", "spot", "sun", "rect", "disc", "photometric", "sky"
 
 
 def _vector(value, lamp, field_name, unit=False):
@@ -58,9 +56,10 @@ def orthonormal_basis(n):
 
 
 class Lamp:
-    """Common part of every lamp: name, spectrum and output (radiant W or µmol/s)."""
+    """Common part of every lamp: name, spectrum and output (radiant W or µmol/s). Each emitter
+    class declares its ``kind``, the name of its entry in gpu/contract.py ``LAMP_KINDS``."""
 
-    kind = POINT
+    kind: str | None = None
 
     def __init__(self, power=None, photon_flux_umol_s=None, spectrum=None, name="lamp"):
         self.power, self.photon_flux_umol_s = power, photon_flux_umol_s
@@ -107,7 +106,7 @@ class Lamp:
         return self.total_power_w(grid, scene_bounds) * shape
 
     def emitter(self, scene_bounds) -> tuple:
-        """(kind, origin, axis, u, v, params) as packed for the shader; see shaders/lamps.glsl."""
+        """(kind name, origin, axis, u, v, params) as packed for the shader; see shaders/lamps.glsl."""
         raise NotImplementedError
 
     def direction_table(self, scene_bounds):
@@ -122,9 +121,10 @@ class Lamp:
 class PointLamp(Lamp):
     """Isotropic point source: radiant intensity P / 4π in every direction."""
 
+    kind = POINT
+
     def __init__(self, position, power=None, *, photon_flux_umol_s=None, spectrum=None, name="point"):
         super().__init__(power, photon_flux_umol_s, spectrum, name)
-        self.kind = POINT
         self.position = _vector(position, name, "position")
         self._check_output()
 
@@ -140,10 +140,11 @@ class SpotLamp(Lamp):
     ``half_angle - soft_edge`` to zero at ``half_angle`` as a smoothstep in cos θ.
     """
 
+    kind = SPOT
+
     def __init__(self, position, direction, half_angle, power=None, *, soft_edge=0.0,
                  photon_flux_umol_s=None, spectrum=None, name="spot"):
         super().__init__(power, photon_flux_umol_s, spectrum, name)
-        self.kind = SPOT
         self.position = _vector(position, name, "position")
         self.direction = _vector(direction, name, "direction", unit=True)
         self.half_angle = _positive(half_angle, name, "half_angle", allow_zero=False)
@@ -191,9 +192,10 @@ class SunLamp(Lamp):
     here means photon flux density, µmol m⁻² s⁻¹ normal to the beam.
     """
 
+    kind = SUN
+
     def __init__(self, direction, irradiance=None, *, photon_flux_umol_s=None, spectrum=None, name="sun"):
         super().__init__(irradiance, photon_flux_umol_s, spectrum, name)
-        self.kind = SUN
         self.direction = _vector(direction, name, "direction", unit=True)
         self._check_output()
 
@@ -230,7 +232,10 @@ class AreaLamp(Lamp):
 
     Centred at ``position``, emitting into the hemisphere around ``direction``; ``up`` orients a
     rectangle's height edge (any vector not parallel to ``direction``). Radiance P / (π A).
+    ``kind`` is RECT or DISC, by the shape given.
     """
+
+    kind = RECT
 
     def __init__(self, position, direction=(0.0, 0.0, -1.0), power=None, *, size=None, radius=None,
                  up=(0.0, 1.0, 0.0), photon_flux_umol_s=None, spectrum=None, name="area"):

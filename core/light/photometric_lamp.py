@@ -63,13 +63,14 @@ class PhotometricLamp(Lamp):
     with ``efficacy_umol_j``, ``photon_flux_umol_s``; none means the table's own flux.
     """
 
+    kind = PHOTOMETRIC
+
     def __init__(self, photometry, position, orientation=None, *, spectrum=None, power=None,
                  luminous_flux_lm=None, ppf_umol_s=None, electrical_w=None, efficacy_umol_j=None,
                  photon_flux_umol_s=None, name=None, opening=True):
         name = name or getattr(photometry, "name", None) or "luminaire"
         super().__init__(spectrum=spectrum, name=name)
         self._check_spectrum()
-        self.kind = PHOTOMETRIC
         self.photometry = photometry
         self.position = _vector(position, name, "position")
         self.orientation = rotation_matrix(orientation, name)

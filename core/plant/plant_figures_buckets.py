@@ -5,7 +5,8 @@ shape (..., n): the energy in each bucket (W m-2, or W for a power; the figures 
 Within a bucket the energy is taken as flat per nm, so a bucket's photons count at its exact
 photon-weighted mean wavelength, integral lambda dlambda / width (its midpoint), and YPF weights
 each bucket by the photon-weighted mean of the RQE over it; a bucket cut by a band edge counts
-with the part inside (core.spectra.photon_integrals, exact for that model).
+with the part inside (core.spectra.photon_integrals, exact for that model). The band integrals
+are core.plant.par's, the one place GreenFlux forms photon fluxes of bucket spectra.
 
 Bucket approximation error. If the true spectrum varies linearly within a bucket of width d,
 changing by dE around its mean E over the bucket, its photon count is off by
@@ -22,33 +23,10 @@ bands straddling two buckets each) is off by 1-2 %.
 
 from __future__ import annotations
 
-import numpy as np
-
 from .action_spectra import default_phytochrome_cross_sections, mccree_rqe
 from ..errors import InputError
-from ..spectra.photon_integrals import bucket_coefficients, check_spectral_values, check_wavelengths
-from .plant_figures import (EXTENDED_PAR_BAND_NM, PAR_BAND_NM, PHYTOCHROME_BAND_NM,
-                            RED_FAR_RED_BANDS_NM, safe_ratio)
-from ..spectra.spectrum import SpectralGrid
-
-
-def _edges(bucket_edges_nm):
-    if isinstance(bucket_edges_nm, SpectralGrid):
-        return np.array(bucket_edges_nm.edges_nm)
-    return check_wavelengths(bucket_edges_nm, "bucket_edges_nm")
-
-
-def bucket_weights(bucket_edges_nm, band_nm, *, photons=True, weight=None):
-    """Per bucket: umol of photons in ``band_nm`` per joule of the bucket's energy (times the
-    mean of ``weight`` over it); with ``photons=False`` the fraction of the bucket in the band."""
-    return bucket_coefficients(_edges(bucket_edges_nm), band_nm, photons=photons, weight=weight)
-
-
-def _figure(bucket_edges_nm, bucket_w_m2, band_nm, *, photons=True, weight=None, per_bucket=False):
-    e = _edges(bucket_edges_nm)
-    p = check_spectral_values(bucket_w_m2, e.size - 1, "bucket_w_m2")
-    c = bucket_coefficients(e, band_nm, photons=photons, weight=weight)
-    return p * c if per_bucket else p @ c
+from .par import band_figure, par_photon_flux_umol_s, par_power_w
+from .plant_figures import EXTENDED_PAR_BAND_NM, PHYTOCHROME_BAND_NM, RED_FAR_RED_BANDS_NM, safe_ratio
 
 
 def photon_flux_from_buckets(bucket_edges_nm, bucket_w_m2, band_nm, weight=None, per_bucket=False):
@@ -57,14 +35,19 @@ def photon_flux_from_buckets(bucket_edges_nm, bucket_w_m2, band_nm, weight=None,
     return _figure(bucket_edges_nm, bucket_w_m2, band_nm, weight=weight, per_bucket=per_bucket)
 
 
+def _figure(bucket_edges_nm, bucket_w_m2, band_nm, *, photons=True, weight=None, per_bucket=False):
+    return band_figure(bucket_edges_nm, bucket_w_m2, band_nm, photons=photons, weight=weight, per_bucket=per_bucket,
+                       what="bucket_w_m2")
+
+
 def par_w_m2_from_buckets(bucket_edges_nm, bucket_w_m2):
-    """PAR energy irradiance (W m-2), 400-700 nm."""
-    return _figure(bucket_edges_nm, bucket_w_m2, PAR_BAND_NM, photons=False)
+    """PAR energy irradiance (W m-2), 400-700 nm (core.plant.par)."""
+    return par_power_w(bucket_edges_nm, bucket_w_m2, what="bucket_w_m2")
 
 
 def ppfd_from_buckets(bucket_edges_nm, bucket_w_m2):
-    """PPFD (umol m-2 s-1), 400-700 nm (McCree 1972)."""
-    return _figure(bucket_edges_nm, bucket_w_m2, PAR_BAND_NM)
+    """PPFD (umol m-2 s-1), 400-700 nm (McCree 1972; core.plant.par)."""
+    return par_photon_flux_umol_s(bucket_edges_nm, bucket_w_m2, what="bucket_w_m2")
 
 
 def eppfd_from_buckets(bucket_edges_nm, bucket_w_m2):

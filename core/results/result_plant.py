@@ -1,9 +1,10 @@
 """Plant figures of a trace result: PAR, PPFD, ePPFD, YPF, R:FR, DLI, uniformity, assimilation.
 
-The linear figures are weighted sums over buckets (core/plant/plant_figures_buckets.py weights). They
-are formed per batch in the tracer (``plant_weights``), so their standard errors are the exact
-batch-means errors of the figure itself; summing the buckets' errors would only bound them,
-because one photon carries several buckets. R:FR is the ratio of two tallied photon sums.
+The linear figures are weighted sums over buckets, with core.plant.par's band weights (the one
+place GreenFlux forms photon fluxes of bucket spectra). They are formed per batch in the tracer
+(``plant_weights``), so their standard errors are the exact batch-means errors of the figure
+itself; summing the buckets' errors would only bound them, because one photon carries several
+buckets. R:FR is the ratio of two tallied photon sums.
 
 Absorbed light (objects, faces): photon fluxes in µmol/s, and per m² of surface in µmol m⁻² s⁻¹
 (one side's area: a leaf face absorbing from both sides counts once). Incident light (sensor
@@ -15,21 +16,22 @@ from __future__ import annotations
 import numpy as np
 
 from ..plant.action_spectra import mccree_rqe
-from ..plant.plant_figures import EXTENDED_PAR_BAND_NM, PAR_BAND_NM, RED_FAR_RED_BANDS_NM, safe_ratio
-from ..plant.plant_figures_buckets import bucket_weights
+from ..plant.par import band_weights, par_fraction, par_weights_umol_per_j
+from ..plant.plant_figures import EXTENDED_PAR_BAND_NM, RED_FAR_RED_BANDS_NM, safe_ratio
 
 # Columns of the per-batch plant tallies.
 PLANT_FIGURES = ("par_w", "ppf", "eppf", "ypf", "red", "far_red")
 
 
 def plant_weights(grid) -> np.ndarray:
-    """(buckets, figures) weights: W of PAR per W, and µmol/J for the photon figures."""
+    """(buckets, figures) weights, columns as PLANT_FIGURES: W of PAR per W, and µmol/J for the
+    photon figures (core.plant.par)."""
     rqe = mccree_rqe()
     red, far_red = RED_FAR_RED_BANDS_NM["smith1982"]
     return np.column_stack([
-        bucket_weights(grid, PAR_BAND_NM, photons=False), bucket_weights(grid, PAR_BAND_NM),
-        bucket_weights(grid, EXTENDED_PAR_BAND_NM), bucket_weights(grid, rqe.range_nm, weight=rqe),
-        bucket_weights(grid, red), bucket_weights(grid, far_red)])
+        par_fraction(grid), par_weights_umol_per_j(grid),
+        band_weights(grid, EXTENDED_PAR_BAND_NM), band_weights(grid, rqe.range_nm, weight=rqe),
+        band_weights(grid, red), band_weights(grid, far_red)])
 
 
 class PlantFigures:
@@ -79,8 +81,10 @@ class PlantFigures:
         return self._figure(name, per_face, "par_w")
 
     def ppf_umol_s(self, name: str, per_face: bool = False, stderr: bool = False):
-        """Photon flux (not per area), µmol/s: absorbed by an object / its faces, or crossing cells;
-        its 1-sigma error with ``stderr``."""
+        """PAR photon flux (not per area), µmol/s: absorbed by an object / its faces, or crossing
+        cells; its 1-sigma error with ``stderr``. The tally of core.plant.par's PAR weights
+        (``plant_weights``), equal to ``par_photon_flux_umol_s(grid, absorbed(name))`` to
+        rounding, with the figure's own batch error."""
         return self._figure(name, per_face, "ppf", stderr=stderr, per_m2=False)
 
     def ypf_umol_s(self, name: str, per_face: bool = False, stderr: bool = False):

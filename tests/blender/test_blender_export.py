@@ -467,17 +467,18 @@ def test_export_leaves_blend_data_unchanged(blender):
 
 
 def test_settings_from_props(blender):
-    from greenflux.bridge.export import settings_from_props
+    from greenflux.bridge.light_model import settings_from_props
     props = blender.context.scene.greenflux
     props.photons, props.max_depth, props.seed, props.batches = 20_000, 7, 3, 8
     props.wavelength_min_nm, props.wavelength_max_nm, props.bucket_width_nm = 400.0, 700.0, 12.5
     props.cutoff, props.roulette_threshold, props.spectral = "ROULETTE", 0.05, "SAMPLED"
-    kwargs = settings_from_props(props)
-    assert kwargs == dict(photons=20_000, max_depth=7, seed=3, wavelengths=(400.0, 700.0, 12.5),
-                          min_power=0.0, roulette=0.05, spectral="sampled", batches=8, stratified=True)
-    assert gf.TraceSettings.make(**kwargs).wavelengths.n_buckets == 24
+    settings = settings_from_props(props)
+    assert settings == gf.TraceSettings.make(photons=20_000, max_depth=7, seed=3, wavelengths=(400.0, 700.0, 12.5),
+                                             min_power=0.0, roulette=0.05, spectral="sampled", batches=8,
+                                             stratified=True)
+    assert settings.wavelengths.n_buckets == 24
     props.cutoff, props.min_power = "MIN_POWER", 0.002
-    assert settings_from_props(props)["min_power"] == 0.002 and settings_from_props(props)["roulette"] == 0.0
+    assert settings_from_props(props).min_power == 0.002 and settings_from_props(props).roulette == 0.0
 
 
 # --- end to end ----------------------------------------------------------------------------------

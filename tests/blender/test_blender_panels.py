@@ -327,7 +327,7 @@ def test_light_model_panel_shows_the_estimate_beside_the_trace_button(blender, p
     rec = draw(blender, panels.light_model.GREENFLUX_PT_light_model, context_for(blender))
     assert "Time and memory: the first trace measures them" in rec.text()
     last = {"objects": {}, "photons": 100_000, "timings": {"trace_s": 20.0},
-            "memory": {"total": 3 * 2**20, "host_total": 5 * 2**30, "host_statistics": 4 * 2**30}}
+            "memory_bytes": {"gpu": {"total": 3 * 2**20}, "host": {"total": 5 * 2**30, "statistics": 4 * 2**30}}}
     props.result_json, props.photons = json.dumps(last), 1_000_000
     lines, long = panels.light_model.trace_estimate(props)
     assert lines == ["≈ 3.33 min at the last trace's 5e+03 photons/s (rough)", "Last trace used GPU 3.0 MiB, host 5.00 GiB"]
@@ -343,13 +343,12 @@ def test_light_model_panel_shows_the_estimate_beside_the_trace_button(blender, p
 def test_trace_presets_set_the_light_model(blender, name):
     """The study's presets (core/trace_presets.py) land in scene.greenflux, and the exported
     settings are those of gf.trace_preset(name)."""
-    from greenflux.bridge.export import settings_from_props
-    from greenflux.core.settings import TraceSettings
+    from greenflux.bridge.light_model import settings_from_props
     from greenflux.core.trace_presets import trace_preset
     props = blender.context.scene.greenflux
     assert blender.ops.greenflux.apply_trace_preset(preset=name) == {"FINISHED"}
     expected = trace_preset(name)
-    settings = TraceSettings.make(**settings_from_props(props))
+    settings = settings_from_props(props)
     assert settings.target_error == pytest.approx(expected["target_error"])
     assert settings.max_depth == expected["max_depth"] and settings.spectral == expected["spectral"]
     assert (settings.wavelengths.start_nm, settings.wavelengths.end_nm, settings.wavelengths.width_nm) == \
@@ -490,15 +489,17 @@ def test_results_panel_with_a_result(blender, panels, attribute):
 def test_results_panel_legend_of_the_colours_on_the_model(blender, panels):
     props = blender.context.scene.greenflux
     document = traced_result("bench")
-    document["legend"] = {"attribute": "greenflux_absorbed_density", "lo": 0.25, "hi": 40.0,
-                          "units": "W/m²", "colormap": "viridis"}
-    document["warnings"] = ["object 'bench': 1 of 2 faces have zero area"]
+    document["blender"] = {"legend": {"attribute": "greenflux_absorbed_density", "lo": 0.25, "hi": 40.0,
+                                      "units": "W/m²", "colormap": "viridis"},
+                           "warnings": ["'floor': per-face results not written to the mesh (it is an instance)"]}
+    document["warnings"] = ["object 'bench': 1 of 2 faces have zero area"]  # the export's
     props.result_json = json.dumps(document)
     rec = draw(blender, panels.results.GREENFLUX_PT_results, context_for(blender, mesh_object(blender, "bench")))
     assert "On the model (all traced meshes):" in rec.labels
     assert ["Yellow", "40 W/m²", "Purple", "0.25 W/m²"] == [t for t in rec.labels if t in
                                                            ("Yellow", "40 W/m²", "Purple", "0.25 W/m²")]
     assert "object 'bench': 1 of 2 faces have zero area" in rec.labels
+    assert "'floor': per-face results not written to the mesh (it is an instance)" in rec.labels
     props.display_attribute = "greenflux_absorbed"  # the model still shows the density
     rec = draw(blender, panels.results.GREENFLUX_PT_results, context_for(blender, mesh_object(blender, "floor")))
     assert "Yellow" not in rec.labels and "Show on Model colours the model by this" in rec.text()

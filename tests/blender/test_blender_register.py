@@ -118,7 +118,7 @@ bpy.ops.wm.read_factory_settings(use_empty=True)
 import greenflux
 greenflux.register()
 heavy = {{"register": [m for m in {heavy!r} if m in sys.modules]}}
-sys.path.insert(0, {tests!r})
+sys.path[:0] = {tests!r}  # this folder (test_blender_panels) and tests/ (its helpers)
 from test_blender_panels import context_for, draw, light_object, mesh_object
 from greenflux import panels
 leaf = bpy.data.materials.new("leaf")
@@ -139,7 +139,7 @@ print(json.dumps({{"heavy": heavy, "drawn": sorted(drawn)}}))
 def test_enabling_and_drawing_a_fresh_scene_import_no_heavy_module():
     """colour-science, SciPy, matplotlib and moderngl wait for a trace, a chart, a preview or a
     preset's spectrum: register() and the panels of a fresh scene need none of them."""
-    code = FRESH_START.format(heavy=HEAVY_MODULES, tests=str(Path(__file__).resolve().parents[1]))
+    code = FRESH_START.format(heavy=HEAVY_MODULES, tests=[str(Path(__file__).resolve().parent), str(Path(__file__).resolve().parents[1])])
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert done.returncode == 0, done.stderr[-3000:]
     out = json.loads(done.stdout.strip().splitlines()[-1])

@@ -97,7 +97,7 @@ def test_sensor_ppfd_in_false_colour_and_cleared(blender):
     scene.greenflux.display_attribute = "greenflux_ppfd"
     assert bpy.ops.greenflux.show_attribute() == {"FINISHED"}
     assert sensor.data.color_attributes.active_color_name == "greenflux_false_colour"
-    legend = json.loads(scene.greenflux.result_json)["legend"]
+    legend = json.loads(scene.greenflux.result_json)["blender"]["legend"]
     assert legend["units"] == "µmol m⁻² s⁻¹"
     ppfd = face_attribute(sensor.data, "greenflux_ppfd")
     np.testing.assert_allclose((legend["lo"], legend["hi"]), (ppfd.min(), ppfd.max()), rtol=1e-6)
@@ -128,5 +128,5 @@ def test_two_sided_and_instanced_sensors(blender):
     assert bpy.ops.greenflux.trace() == {"FINISHED"}
     document = json.loads(scene.greenflux.result_json)
     assert document["sensors"]["Row/Meter#0"]["object_name"] == "Meter"
-    assert any("'Row/Meter#0'" in w and "not written" in w for w in document["warnings"])
+    assert any("'Row/Meter#0'" in w and "not written" in w for w in document["blender"]["warnings"])
     assert not any(a.name.startswith("greenflux") for a in meter_mesh.attributes)

@@ -187,7 +187,7 @@ def test_false_colour_maps_the_range_through_viridis(blender, tmp_path):
     lo, hi = density.min(), density.max()
     expected = matplotlib.colormaps["viridis"]((density - lo) / (hi - lo))
     np.testing.assert_allclose(rgba, np.repeat(expected[:, None, :], 4, axis=1), atol=1.5 / 255)
-    legend = json.loads(scene.greenflux.result_json)["legend"]
+    legend = json.loads(scene.greenflux.result_json)["blender"]["legend"]
     assert legend["attribute"] == "greenflux_absorbed_density" and legend["units"] == "W/m²"
     np.testing.assert_allclose((legend["lo"], legend["hi"]), (lo, hi), rtol=1e-6)
     viewports = [s for a in bpy.context.screen.areas for s in a.spaces if s.type == "VIEW_3D"]
@@ -262,7 +262,7 @@ def test_cancelled_run_frees_the_gpu_and_writes_nothing(blender, tmp_path):
     bpy.context.workspace.status_text_set(run.status_text())
     run.cancel()
     end_progress(bpy.context, timer)
-    assert run.job._buffers == []  # TraceJob.release() dropped every GPU buffer
+    assert run.job.tracer.released  # TraceJob.release() dropped every GPU buffer
     _no_greenflux_data(bpy)
     run.cancel()  # a second cancel (Blender's own cancel after Esc) is harmless
 
@@ -313,8 +313,9 @@ def test_per_face_results_that_do_not_fit_the_mesh_are_kept_as_totals_with_a_war
     assert document["objects"]["Bench/Leaf#0"]["is_instance"] is True
     assert document["objects"]["Bench/Leaf#0"]["object_name"] == "Leaf"
     assert document["objects"]["Bench/Leaf#0"]["absorbed_w"] > 0.0
-    for name in ("'Ground'", "'Bench/Leaf#0'"):
-        assert any(name in w and "not written" in w for w in document["warnings"]), document["warnings"]
+    for name in ("'Ground'", "'Bench/Leaf#0'"):  # the write-back's warnings, in the Blender addition
+        assert any(name in w and "not written" in w for w in document["blender"]["warnings"]), document["blender"]
+    assert document["blender"]["meshes"] == {}
     _no_greenflux_attributes(bpy)
 
 
@@ -332,8 +333,9 @@ def test_the_last_trace_estimates_the_next_and_a_long_one_asks_first(blender, mo
     _point_light(bpy)
     assert bpy.ops.greenflux.trace() == {"FINISHED"}
     document = json.loads(scene.greenflux.result_json)
-    assert document["memory"]["total"] > 0 and document["memory"]["host_total"] > 0
-    assert document["memory"]["host_statistics"] > 0 and document["memory"]["face_tallies"] == 64 * 8
+    gpu, host = document["memory_bytes"]["gpu"], document["memory_bytes"]["host"]
+    assert gpu["total"] > 0 and host["total"] > 0
+    assert host["statistics"] > 0 and gpu["face_tallies"] == 64 * 8
     # A last trace of 10 000 photons in 100 s (100 photons/s): 10^4 photons ≈ 100 s, no question;
     # 10^6 ≈ 2.8 h asks, a target-error run "up to", a 60 s time limit does not ask.
     document["timings"]["trace_s"] = 100.0

@@ -81,6 +81,14 @@ def test_run_writes_reports_saves_and_matches_the_operator(blender, tmp_path):
     assert (scene.greenflux.photons, scene.greenflux.seed) == (50_000, 3)
     stored = json.loads(scene.greenflux.result_json)
     assert stored["objects"][PLANE]["absorbed_w"] == entry["absorbed_w"]
+    # One document: the .blend's, less its Blender addition, is results.json word for word.
+    addition = stored.pop("blender")
+    assert stored == doc and doc["format_version"] == 2
+    assert addition["charts"] == {PLANE: f"GreenFlux chart: {PLANE}"} and addition["warnings"] == []
+    assert {"greenflux_absorbed", "greenflux_ppfd_absorbed"} <= set(addition["meshes"][PLANE])
+    # the operator's document has the same schema, with the open file as its source
+    assert set(in_blender) == set(doc) | {"blender"}
+    assert in_blender["source"] == {"blend_file": str(reference), "scene": scene.name}
     mesh = bpy.data.objects[PLANE].data
     attr = mesh.attributes["greenflux_absorbed"]
     assert attr.domain == "FACE" and len(attr.data) == len(mesh.polygons) == 25

@@ -208,16 +208,16 @@ def test_blender_settings_panel_and_export_carry_the_target(blender):
     from test_blender_panels import context_for, draw
 
     from greenflux import panels
-    from greenflux.bridge.export import settings_from_props
+    from greenflux.bridge.light_model import settings_from_props
     props = blender.context.scene.greenflux
-    assert "target_error" not in settings_from_props(props) and "time_limit" not in settings_from_props(props)
+    assert settings_from_props(props).target_error is None and settings_from_props(props).time_limit is None
     rec = draw(blender, panels.light_model.GREENFLUX_PT_light_model, context_for(blender))
     assert {"use_target_error", "target_error", "time_limit_s"} <= set(rec.names(props))
     assert panels.light_model.photons_label(props) == "Photons"
     props.use_target_error, props.target_error, props.time_limit_s = True, 0.02, 30.0
-    kwargs = settings_from_props(props)
-    assert kwargs["target_error"] == 0.02 and kwargs["time_limit"] == 30.0
-    assert gf.TraceSettings.make(**kwargs).progressive
+    settings = settings_from_props(props)
+    assert settings.target_error == 0.02 and settings.time_limit == 30.0
+    assert settings.progressive
     assert panels.light_model.photons_label(props) == "Photons (max)"
     draw(blender, panels.light_model.GREENFLUX_PT_light_model, context_for(blender))
 

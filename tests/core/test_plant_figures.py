@@ -166,11 +166,21 @@ def test_flat_buckets_are_exact_and_vectorise():
     assert half == pytest.approx(405.0e-9 / HCN * 1e6, rel=1e-13)
 
 
-def test_par_module_uses_the_same_bucket_weights():
-    from greenflux.core.plant.par import par_weights_umol_per_j
+def test_par_has_one_formula_for_buckets_and_trace_tallies():
+    """core.plant.par is the one PAR photon flux: the bucket figures and the weights the tracer
+    tallies per batch (TraceResult.ppf_umol_s, ppfd) are its own, bit for bit."""
+    from greenflux.core.plant.par import par_fraction, par_photon_flux_umol_s, par_weights_umol_per_j
+    from greenflux.core.results.result_plant import PLANT_FIGURES, plant_weights
     grid = SpectralGrid(380, 780, 20)
-    np.testing.assert_allclose(par_weights_umol_per_j(grid),
-                               pb.bucket_weights(grid.edges_nm, pf.PAR_BAND_NM), rtol=1e-15)
+    p = np.random.default_rng(3).uniform(0.0, 2.0, (4, grid.n_buckets))
+    assert np.array_equal(pb.ppfd_from_buckets(grid, p), par_photon_flux_umol_s(grid, p))
+    assert np.array_equal(par_photon_flux_umol_s(grid, p), p @ par_weights_umol_per_j(grid))
+    weights = plant_weights(grid)
+    assert np.array_equal(weights[:, PLANT_FIGURES.index("ppf")], par_weights_umol_per_j(grid))
+    assert np.array_equal(weights[:, PLANT_FIGURES.index("par_w")], par_fraction(grid))
+    np.testing.assert_allclose(pb.par_w_m2_from_buckets(grid, p), p @ par_fraction(grid), rtol=1e-15)
+    with pytest.raises(gf.InputError, match="bucket_w_m2"):
+        pb.ppfd_from_buckets(grid, np.full(grid.n_buckets, np.nan))
 
 
 # ---- PSS ---------------------------------------------------------------------------------------

@@ -12,7 +12,7 @@ import pytest
 
 import greenflux as gf
 from greenflux.gpu.packing import PackedGeometry, SpectralTables
-from greenflux.gpu.tracer import _defines
+from greenflux.gpu.trace_plan import _defines
 from greenflux.core.settings import TraceSettings
 from greenflux.scenes.primitives import icosphere
 

@@ -6,7 +6,7 @@ import pytest
 
 from greenflux.core.settings import TraceSettings
 from greenflux.gpu.dispatch_pacing import FIRST_DISPATCH_PHOTONS, GROWTH, DispatchPacer
-from greenflux.gpu.tracer import TraceJob
+from greenflux.gpu.trace_job import TraceJob
 from greenflux.scenes.paper import complex_scene
 
 

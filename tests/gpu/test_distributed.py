@@ -14,6 +14,7 @@ import greenflux as gf
 from greenflux.core.errors import InputError
 from greenflux.core.geometry.sensor import sensor_grid
 from greenflux.core.sweep.sweep_file import parse_sweep, read_sweep
+from greenflux.gpu.accumulator import TraceAccumulator
 from greenflux.gpu.batch_range import merge_batches, split_batches, trace_batches
 from greenflux.gpu.distributed import trace_distributed
 from greenflux.scenes.paper import complex_scene
@@ -112,10 +113,10 @@ def test_batch_ranges_in_any_order_merge_to_the_same(gl):
     parts = [trace_batches(scene, settings, first, stop) for first, stop in ranges]  # traced out of order
     assert [p.first for p in parts] != sorted(p.first for p in parts)
     assert_identical(alone, merge_batches(scene, settings, list(reversed(parts))))
-    # A merger job needs no GL context and refuses to trace.
+    # A merger job is the GPU-free accumulator: it has no GL context and no way to trace.
     with gf.TraceJob.merger(scene, settings) as job:
-        with pytest.raises(RuntimeError, match="traces nothing"):
-            job.trace_batch(0)
+        assert isinstance(job, TraceAccumulator) and not isinstance(job, gf.TraceJob)
+        assert not hasattr(job, "trace_batch") and not hasattr(job, "ctx")
     with pytest.raises(InputError, match="missing"):
         merge_batches(scene, settings, parts[:-1] if parts[-1].first != 0 else parts[1:])
     with pytest.raises(InputError, match="given twice"):

@@ -19,9 +19,10 @@ from greenflux.core.geometry.triangles import GeometryWarning, triangle_areas_m2
 from greenflux.core.results.result import TraceResult
 from greenflux.core.settings import MAX_BATCH_PHOTONS, TraceSettings
 from greenflux.gpu.context import describe
+from greenflux.gpu.contract import define_lines as contract_lines
 from greenflux.gpu.packing import UNITS_PER_PHOTON, PackedGeometry
 from greenflux.gpu.shader_source import SHADER_DIR
-from greenflux.gpu.tracer import _check_closure
+from greenflux.gpu.ledger_closure import check_closure as _check_closure
 from greenflux.scenes.primitives import box, grid_plane, icosphere
 
 BLACK = gf.Material("black", reflectance=0.0)
@@ -45,7 +46,7 @@ def between(a, ea, b, eb):
 def _run_tally_shader(gl, slots, values):
     source = "\n".join([
         "#version 430", "#extension GL_ARB_gpu_shader_int64 : require", "#define N_CHANNELS 1",
-        "#define N_LAMPS 1", (SHADER_DIR / "tally.glsl").read_text(), "layout(local_size_x = 64) in;",
+        "#define N_LAMPS 1", *contract_lines(), (SHADER_DIR / "tally.glsl").read_text(), "layout(local_size_x = 64) in;",
         "layout(std430, binding = 11) readonly buffer Values { uint64_t values[]; };",
         "layout(std430, binding = 12) readonly buffer Slots { uint slots[]; };",
         "void main() { uint i = gl_GlobalInvocationID.x; TALLY_ADD(object_tally, slots[i], values[i]); }",

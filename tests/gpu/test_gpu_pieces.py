@@ -9,6 +9,7 @@ import pytest
 
 import greenflux as gf
 from greenflux.gpu.context import create_context
+from greenflux.gpu.contract import define_lines as contract_lines
 from greenflux.gpu.programs import ShaderCompileError, program_for
 from greenflux.gpu.shader_source import SHADER_DIR, assemble
 from greenflux.scenes.paper import complex_scene
@@ -49,7 +50,7 @@ def test_64_bit_tally_carries_exactly(gl):
     """Values near 2^32 added thousands of times carry into the high word without loss."""
     source = "\n".join([
         "#version 430", "#extension GL_ARB_gpu_shader_int64 : require", "#define N_CHANNELS 1", "#define N_LAMPS 1",
-        (SHADER_DIR / "tally.glsl").read_text(),
+        *contract_lines(), (SHADER_DIR / "tally.glsl").read_text(),
         "layout(local_size_x = 64) in;",
         "layout(std430, binding = 11) readonly buffer Values { uint64_t values[]; };",
         "void main() { uint i = gl_GlobalInvocationID.x; TALLY_ADD(object_tally, i % 3u, values[i]); }",

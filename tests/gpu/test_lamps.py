@@ -51,7 +51,7 @@ def test_area_lamp_irradiance_matches_lambertian_integral(gl, lamp):
     scene.add_lamp(lamp)
     res = gf.trace(scene, photons=300_000, seed=6, batches=32)
     _, origin, axis, u, vv, _ = lamp.emitter(None)
-    if lamp.kind == 4:  # disc: fan of 256 thin triangles
+    if lamp.kind == "disc":  # disc: fan of 256 thin triangles
         a = np.linspace(0, 2 * np.pi, 257)
         rim = origin + np.outer(np.cos(a), u) + np.outer(np.sin(a), vv)
         src = np.stack([np.repeat(origin[None], 256, 0), rim[:-1], rim[1:]], axis=1)
@@ -65,7 +65,7 @@ def test_area_lamp_irradiance_matches_lambertian_integral(gl, lamp):
             + ab[None, :, 1:] * (tris[:, None, 2] - tris[:, None, 0])
         w = triangle_areas_m2(tris)[:, None] / len(ab) * np.ones(p.shape[:2])
         return p.reshape(-1, 3), w.reshape(-1)
-    ps, ws = points(src, 2 if lamp.kind == 4 else 24)  # ~1000 points on the lamp
+    ps, ws = points(src, 2 if lamp.kind == "disc" else 24)  # ~1000 points on the lamp
     truth = []
     for tri in v[f]:
         pr, wr = points(tri[None], 10)

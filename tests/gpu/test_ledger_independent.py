@@ -14,7 +14,7 @@ import pytest
 
 import greenflux as gf
 from greenflux.core.geometry.triangles import triangle_solid_angle_sr
-from greenflux.gpu.tracer import _check_closure
+from greenflux.gpu.ledger_closure import check_closure as _check_closure
 from greenflux.scenes.primitives import box, grid_plane
 
 

@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 import greenflux as gf
-from greenflux.core.results.report_files import chart_file_names, results_dict, write_reports
+from greenflux.core.results.report_files import chart_file_names, write_reports
+from greenflux.core.results.result_document import FORMAT_VERSION, result_document
 from greenflux.scenes.primitives import grid_plane
 
 NAMES = ("Plant/leaf #1", "plant/leaf #1", "CON", "Blätter")
@@ -33,8 +34,11 @@ def small_result(gl_context):
 
 def test_json_holds_every_figure_with_its_error(small_result, tmp_path):
     result, objects = small_result
-    paths = write_reports(tmp_path, result, objects, extra={"source": {"blend_file": "x.blend"}})
+    document = result_document(result, objects, source={"blend_file": "x.blend"})
+    paths = write_reports(tmp_path, result, document)
     doc = json.loads(paths["json"].read_text(encoding="utf-8"))
+    assert doc == document  # results.json is the document, word for word
+    assert doc["format"] == "greenflux-results" and doc["format_version"] == FORMAT_VERSION == 2
     assert set(doc["objects"]) == set(NAMES)
     for name, object_name, is_instance in objects:
         entry = doc["objects"][name]
@@ -44,13 +48,18 @@ def test_json_holds_every_figure_with_its_error(small_result, tmp_path):
         assert entry["spectrum_stderr_w"] == result.stderr(name).tolist()
         assert (entry["object_name"], entry["is_instance"]) == (object_name, is_instance)
         assert (tmp_path / entry["chart"]).is_file()
+        assert entry["absorbed_par_umol_s"] == result.ppf_umol_s(name)
+        assert entry["absorbed_par_umol_s_stderr"] == result.ppf_umol_s(name, stderr=True)
+        assert entry["per_face"] is (name == NAMES[0])
     assert doc["wavelengths_nm"] == result.wavelengths.tolist()
     assert len(doc["bucket_edges_nm"]) == len(doc["wavelengths_nm"]) + 1 == 31
     assert doc["ledger"] == result.ledger and doc["ledger_stderr"] == result.ledger_stderr
     assert doc["settings"]["photons"] == 40_000 and doc["settings"]["seed"] == 5
     assert doc["settings"]["wavelengths_nm"] == {"start": 400.0, "end": 700.0, "width": 10.0}
     assert doc["photons"] == 40_000 and doc["partial"] is False
-    assert doc["timing"]["trace_s"] > 0 and isinstance(doc["device"], str)
+    assert doc["timings"]["trace_s"] > 0 and isinstance(doc["device"], str)
+    assert doc["memory_bytes"]["gpu"]["total"] > 0 and doc["memory_bytes"]["host"]["total"] > 0
+    assert doc["target"]["target_error"] is None and doc["stop_reason"] == "photons"
     assert doc["source"] == {"blend_file": "x.blend"}
     # The spectrum is not grey: the report keeps its shape.
     assert np.ptp(doc["objects"][NAMES[1]]["spectrum_w"]) > 0
@@ -58,7 +67,7 @@ def test_json_holds_every_figure_with_its_error(small_result, tmp_path):
 
 def test_csv_has_a_row_per_object_and_a_column_per_bucket(small_result, tmp_path):
     result, objects = small_result
-    paths = write_reports(tmp_path, result, objects, charts=False)
+    paths = write_reports(tmp_path, result, result_document(result, objects, charts=False))
     with paths["csv"].open(newline="", encoding="utf-8") as f:
         rows = list(csv.reader(f))
     header, body = rows[0], rows[1:]
@@ -75,7 +84,7 @@ def test_one_png_chart_per_object(small_result, tmp_path):
     from PIL import Image
 
     result, objects = small_result
-    paths = write_reports(tmp_path, result, objects)
+    paths = write_reports(tmp_path, result, result_document(result, objects))
     assert set(paths["charts"]) == set(NAMES)
     files = {p.name for p in paths["charts"].values()}
     assert len({f.lower() for f in files}) == len(NAMES)  # distinct even on case-blind file systems
@@ -104,8 +113,11 @@ def test_readable_names_are_kept():
     assert chart_file_names(["Plant B1R1P1", "Floor"]) == {"Plant B1R1P1": "Plant_B1R1P1.png", "Floor": "Floor.png"}
 
 
-def test_results_dict_reports_partial_results_and_no_nan(small_result):
+def test_result_document_of_some_objects_has_no_nan(small_result):
     result, objects = small_result
-    doc = results_dict(result, objects[:1])
-    assert list(doc["objects"]) == [NAMES[0]]
+    doc = result_document(result, objects[:1])
+    assert list(doc["objects"]) == [NAMES[0]] and doc["sensors"] == {} and doc["components"] == {}
+    assert doc["source"] is None and doc["warnings"] == []
     json.dumps(doc, allow_nan=False)
+    # without a list of objects: every measured object of the result, as itself
+    assert {n: e["object_name"] for n, e in result_document(result)["objects"].items()} == {n: n for n in NAMES}

@@ -115,3 +115,32 @@ def test_batches_of_several_large_dispatches_count_every_photon(gl):
     assert res.ledger["emitted"] == pytest.approx(100.0, rel=1e-12)
     with pytest.raises(gf.InputError, match="dispatch_photons"):
         gf.trace(scene, photons=1000, dispatch_photons=MAX_DISPATCH_PHOTONS + 64)
+
+
+def test_a_split_trace_is_one_job_for_the_operator_and_for_gf_trace(gl):
+    """The job the Blender operator and the command line drive batch by batch for a split trace
+    (gpu/tracer.py make_job) gives gf.trace's result bit for bit; a partial result waits until
+    every light component has two batches, and only the part now tracing holds GPU buffers."""
+    from greenflux.gpu.tracer import ComponentJob, make_job
+    scene = small_complex(per_face=False)
+    scene.add_lamp(gf.PointLamp((1.0, 1.0, 6.0), power=300.0, name="second"))
+    groups = {"first": [scene.lamps[0].name], "second": ["second"]}
+    settings = gf.TraceSettings.make(photons=16_000, seed=9, batches=4, wavelengths=(400, 700, 30))
+    with make_job(scene, settings, groups) as job:
+        assert isinstance(job, ComponentJob) and list(job.parts) == ["first", "second"]
+        progress = []
+        while not job.done:
+            if job.batches_done < 2:
+                with pytest.raises(RuntimeError, match="two batches"):
+                    job.result(partial=True)
+            job.run_batch()
+            progress.append(job.progress)
+            assert sum(not j.tracer.released for j in job._running()) <= 1
+        split = job.result()
+    assert progress == sorted(progress) and progress[-1] == pytest.approx(1.0)
+    assert job.photons_done == split.photons == sum(p.settings.photons for p in job.parts.values())
+    once = gf.trace(scene, settings=settings, components=groups)
+    assert once.ledger == split.ledger and list(once.components) == list(split.components)
+    for name in groups:
+        assert np.array_equal(once.components[name].absorbed("ground"), split.components[name].absorbed("ground"))
+        assert once.components[name].settings == job.parts[name].settings

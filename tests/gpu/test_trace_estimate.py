@@ -20,7 +20,7 @@ from greenflux.core.settings import TraceSettings
 from greenflux.gpu import estimate
 from greenflux.gpu.context import describe
 from greenflux.gpu.estimate import HOST_LIMIT_ENV, LongTraceWarning
-from greenflux.gpu.tracer import TraceJob
+from greenflux.gpu.trace_job import TraceJob
 from greenflux.scenes.primitives import box, grid_plane
 
 

@@ -1,0 +1,121 @@
+"""The GPU half of a trace: upload a plan's buffers, dispatch a batch, read its tallies back, release.
+
+A :class:`BatchTracer` compiles the plan's shader variant (gpu/programs.py) and uploads its input
+buffers and tally buffers on one GL context. :meth:`BatchTracer.trace_batch` traces any one batch
+of the planned run and returns its raw integer tallies, which the accumulator adds
+(gpu/accumulator.py); it keeps no statistics. Dispatches are sized by the pacer
+(gpu/dispatch_pacing.py), which results never depend on.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from . import estimate
+from .dispatch_pacing import DispatchPacer
+from .programs import program_for
+from .trace_plan import WORKGROUP_SIZE, TracePlan
+
+
+class BatchTracer:
+    """``plan`` compiled and uploaded on ``ctx`` (``device`` names it in errors): ``compile_s``,
+    ``gpu_bytes`` and ``memory`` (GPU bytes per component, by the estimate's own accounting)
+    say what that took. :meth:`release` frees the buffers; the program stays cached on the
+    context."""
+
+    def __init__(self, plan: TracePlan, ctx, device: str = ""):
+        self.plan, self.ctx, self.device = plan, ctx, device
+        self.pacer = DispatchPacer(plan.settings.dispatch_photons, WORKGROUP_SIZE)
+        self._buffers = []
+        with ctx:  # another context (Blender's, OSMesa) may be current here
+            self._upload()
+
+    def _upload(self):
+        plan, settings, ctx = self.plan, self.plan.settings, self.ctx
+        t_compile = time.perf_counter()
+        self.program = program = program_for(ctx, "trace.comp", plan.features)
+        self.compile_s = time.perf_counter() - t_compile
+        self._inputs = {b: ctx.buffer(a) for b, a in plan.inputs.items()}
+        self._tallies = {b: ctx.buffer(reserve=8 * n) for b, n in plan.tally_sizes.items()}
+        self._buffers = list(self._inputs.values()) + list(self._tallies.values())
+        self.gpu_bytes = sum(b.size for b in self._buffers)
+        # What was made, by the estimate's own accounting (tests compare the two).
+        self.memory = estimate.gpu_memory({b: buf.size for b, buf in self._inputs.items()},
+                                          {b: buf.size for b, buf in self._tallies.items()})
+        program["u_max_depth"] = settings.max_depth
+        program["u_ray_offset"] = plan.geometry.ray_offset_m
+        if "u_optics_params_base" in program:
+            program["u_optics_params_base"] = plan.spectra.optics_base
+        for name, value in (("u_min_power", settings.min_power), ("u_roulette", settings.roulette)):
+            if name in program:
+                program[name] = value
+        program["u_seed_lo"], program["u_seed_hi"] = settings.seed & 0xFFFFFFFF, settings.seed >> 32
+
+    @property
+    def released(self) -> bool:
+        return not self._buffers
+
+    def trace_batch(self, batch: int, progress=None) -> dict[int, np.ndarray]:
+        """Trace batch ``batch`` (0-based) of the planned run and return its raw tallies: the
+        uint64 counts per tally binding (gpu/contract.py BINDING: objects, faces, ledger, sensor
+        cells), before any conversion to watts. Any batch, in any order, in any process with the
+        same scene and settings traces the same photons: its first global photon index and its
+        Sobol' scramble key depend on the batch index only. ``progress(photons, seconds)`` is
+        called after each timed dispatch with the batch's photons and seconds so far."""
+        plan, settings, program = self.plan, self.plan.settings, self.program
+        if not 0 <= batch < len(plan.batch_sizes):
+            raise IndexError(f"batch {batch} is outside the run's {len(plan.batch_sizes)} batches")
+        if self.released:
+            raise RuntimeError("this trace's GPU buffers have been released")
+        batch_photons = plan.batch_sizes[batch]
+        with self.ctx:
+            for binding, buf in {**self._inputs, **self._tallies}.items():
+                buf.bind_to_storage_buffer(binding)
+            for buf in self._tallies.values():
+                buf.clear()
+            if settings.stratified:  # a new Owen scramble of the Sobol' points per batch
+                program["u_scramble"] = _scramble_key(settings.seed, batch)
+            done, t_batch = 0, time.perf_counter()
+            while done < batch_photons:
+                n = self.pacer.next(batch_photons - done)
+                start = plan.first_photon[batch] + done
+                if settings.stratified:
+                    program["u_batch_offset"] = done
+                program["u_photons"] = n
+                program["u_first_lo"], program["u_first_hi"] = start & 0xFFFFFFFF, start >> 32
+                t_dispatch = time.perf_counter()
+                program.run(group_x=(n + WORKGROUP_SIZE - 1) // WORKGROUP_SIZE)
+                if self.pacer.timing:  # to the dispatch's end: its time sizes the next (gpu/dispatch_pacing.py)
+                    self.ctx.finish()
+                    self.pacer.record(n, time.perf_counter() - t_dispatch)
+                    if progress is not None:  # finished dispatches: the speed so far is real
+                        progress(done + n, time.perf_counter() - t_batch)
+                done += n
+            error = self.ctx.error
+            if error != "GL_NO_ERROR":  # a failed dispatch traces nothing: never return its tallies
+                raise RuntimeError(f"a dispatch of batch {batch} failed on {self.device}: {error}")
+            return {b: _read_u64(self._tallies[b], n) for b, n in plan.tally_sizes.items()}
+
+    def release(self):
+        """Free the GPU buffers (the compiled program stays cached on the context)."""
+        if self._buffers:
+            with self.ctx:
+                for buf in self._buffers:
+                    buf.release()
+            self._buffers = []
+
+
+def _read_u64(buffer, count: int) -> np.ndarray:
+    words = np.frombuffer(buffer.read(size=8 * count), dtype=np.uint32).reshape(-1, 2)
+    return words[:, 0].astype(np.uint64) | (words[:, 1].astype(np.uint64) << np.uint64(32))
+
+
+def _scramble_key(seed: int, batch: int) -> tuple[int, int]:
+    """Two 32-bit keys from (seed, batch) by SplitMix64 (Steele, Lea & Flood 2014)."""
+    z = (seed * 0x9E3779B97F4A7C15 + batch * 0xD1B54A32D192ED03 + 0x632BE59BD9B4E019) % 2**64
+    z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) % 2**64
+    z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) % 2**64
+    z ^= z >> 31
+    return z & 0xFFFFFFFF, z >> 32
