@@ -4,7 +4,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: venv demo test test-core test-gpu test-blender bench bench-peers gpu-bench study sweep-example extension clean
+.PHONY: venv mesa demo test test-core test-gpu test-blender bench bench-peers gpu-bench study sweep-example extension clean
 
 venv: $(STAMP)
 
@@ -18,24 +18,31 @@ $(STAMP): requirements.txt pyproject.toml
 	PYTHONWARNINGS="ignore:Editable installation" $(PY) -m pip install --quiet --no-deps -e .
 	touch $(STAMP)
 
+# Mesa 25 as the CPU device where the system's is older (Debian 12): fetched into .mesa/ once
+# (tools/mesa_backports.py, gpu/mesa_runtime.py); the engine loads it when GREENFLUX_MESA_DIR names
+# it, as below and as `python -m greenflux` does by itself. Elsewhere the system's GL is used.
+WITH_MESA = GREENFLUX_MESA_DIR="$$(test -f .mesa/ready && echo $(CURDIR)/.mesa)"
+mesa: $(STAMP)
+	@$(PY) tools/mesa_backports.py
+
 # A greenhouse compartment built with bpy and traced: out/demo/ (the paper's scene: demo --paper).
-demo: $(STAMP)
+demo: $(STAMP) mesa
 	$(PY) -m greenflux demo --out out/demo
 
-test: $(STAMP)
-	$(PY) -m pytest -q
+test: $(STAMP) mesa
+	$(WITH_MESA) $(PY) -m pytest -q
 
 # One room of the suite: tests/core (pure: no GL context, no Blender), tests/gpu, tests/blender.
-test-core test-gpu test-blender: $(STAMP)
-	$(PY) -m pytest -q tests/$(@:test-%=%)
+test-core test-gpu test-blender: $(STAMP) mesa
+	$(WITH_MESA) $(PY) -m pytest -q tests/$(@:test-%=%)
 
-bench: $(STAMP)
+bench: $(STAMP) mesa
 	$(PY) -m greenflux bench
 
 # GreenFlux, Mitsuba 3 (llvm_ad_spectral) and Embree (embreex) on the paper's complex scene: one table
 # (about 2 minutes here). The peers come from requirements-bench.txt; Dr.Jit's LLVM backend needs a
 # libLLVM >= 17 (Mesa's LLVM 15 aborts in it), installed here as Debian's libllvm19 when missing.
-bench-peers: $(STAMP)
+bench-peers: $(STAMP) mesa
 	$(PY) -m pip install --quiet -r requirements-bench.txt
 	@if ! $(PY) -c "from greenflux.benchmarks.peer_tracers import libllvm_path; libllvm_path()" 2>/dev/null; then \
 	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \

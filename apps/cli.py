@@ -118,7 +118,18 @@ def sweep(args) -> int:
     return run_sweep(args.file, args.out, address=args.address, workers=args.workers)
 
 
+def _use_project_mesa():
+    """Point GREENFLUX_MESA_DIR at the checkout's Mesa 25 (``make mesa``: gpu/mesa_runtime.py) when it
+    exists and nothing else is asked for."""
+    import os
+    from pathlib import Path
+    folder = Path(__file__).resolve().parents[1] / ".mesa"
+    if not os.environ.get("GREENFLUX_MESA_DIR", "").strip() and (folder / "ready").is_file():
+        os.environ["GREENFLUX_MESA_DIR"] = str(folder)
+
+
 def main(argv=None) -> int:
+    _use_project_mesa()
     parser = argparse.ArgumentParser(prog="python -m greenflux", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("run", help="trace a .blend headless: results.json/csv and spectrum charts")

@@ -19,6 +19,7 @@ from collections import deque
 from typing import TYPE_CHECKING
 
 from ..core.errors import GLContextError
+from .mesa_runtime import load_mesa
 
 if TYPE_CHECKING:
     import moderngl
@@ -31,6 +32,7 @@ _cache: dict[tuple, moderngl.Context] = {}
 
 def _egl(libegl=None):
     import moderngl
+    load_mesa()  # GREENFLUX_MESA_DIR: the project's own Mesa (gpu/mesa_runtime.py); else the system's
     settings = {"backend": "egl"}
     if libegl is not None:
         settings["libegl"] = libegl

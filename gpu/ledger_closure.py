@@ -6,7 +6,9 @@ from __future__ import annotations
 
 import numpy as np
 
-# Paths longer than this risk Mesa llvmpipe's per-invocation loop limit (tests/gpu/test_extremes.py).
+from .mesa_runtime import has_loop_limit
+
+# Paths longer than this risk the per-invocation loop limit of llvmpipe before Mesa 25 (tests/gpu/test_extremes.py).
 LLVMPIPE_SAFE_DEPTH = 1000
 
 
@@ -35,12 +37,14 @@ def _open_ledger_cause(shortfall: float, emitted: float, device: str, max_depth)
     if shortfall <= 0.0:
         return (f"the tallies exceed the power emitted: {device or 'the device that traced it'} "
                 "computed wrongly; trace on another device or driver")
-    if "llvmpipe" in device:
-        return (f"photons were cut off mid-path. {device.split(' | ')[0]}, Mesa's software renderer, ends a "
+    if has_loop_limit(device):
+        return (f"photons were cut off mid-path. {device.split(' | ')[0]}, Mesa's software renderer before "
+                "Mesa 25, ends a "
                 "shader invocation after 65 535 loop iterations in all (BVH traversal steps and bounces "
                 f"together: about 2000-3000 ray segments), and paths of up to {depth} interactions "
-                f"ran longer. What helps: a max_depth up to {LLVMPIPE_SAFE_DEPTH}, {shorten}, or a "
-                "hardware GPU, which has no such limit")
+                f"ran longer. What helps: a max_depth up to {LLVMPIPE_SAFE_DEPTH}, {shorten}, Mesa 25 or "
+                "later (`make venv` fetches it on Debian 12: gpu/mesa_runtime.py), or a hardware GPU, which "
+                "have no such limit")
     return (f"photons were lost mid-path on {device or 'the device that traced it'}: its driver ended "
             f"shader invocations before their paths were done (a loop or time limit). What helps: a "
             f"lower max_depth (now {max_depth if max_depth is not None else '?'}), or {shorten}")

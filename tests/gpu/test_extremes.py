@@ -23,6 +23,7 @@ from greenflux.gpu.contract import define_lines as contract_lines
 from greenflux.gpu.packing import UNITS_PER_PHOTON, PackedGeometry
 from greenflux.gpu.shader_source import SHADER_DIR
 from greenflux.gpu.ledger_closure import check_closure as _check_closure
+from greenflux.gpu.mesa_runtime import has_loop_limit
 from greenflux.scenes.primitives import box, grid_plane, icosphere
 
 BLACK = gf.Material("black", reflectance=0.0)
@@ -346,8 +347,9 @@ def test_reflectance_0_999_box_terminates_by_roulette_and_closes(gl):
     with warnings.catch_warnings(record=True) as seen:
         warnings.simplefilter("always")
         res = gf.trace(_white_box(), photons=3_000, seed=12, max_depth=D, roulette=0.5, batches=16)
-    # On llvmpipe the engine warns that such depths approach the driver's loop limit.
-    assert any("llvmpipe" in str(w.message) for w in seen) == ("llvmpipe" in res.device)
+    # Where the device has a loop limit (llvmpipe before Mesa 25) the engine warns that such depths
+    # approach it; elsewhere it says nothing.
+    assert any("llvmpipe" in str(w.message) for w in seen) == has_loop_limit(res.device)
     assert res.ledger["escaped"] == 0.0 and res.ledger_residual() < 1e-12
     z_ok((res.ledger["absorbed"] - 10.0 * (1 - 0.999**D)) / res.ledger_stderr["absorbed"], "absorbed")
     z_ok((res.ledger["cut_depth"] - 10.0 * 0.999**D) / res.ledger_stderr["cut_depth"], "cut_depth")
@@ -357,11 +359,12 @@ def test_reflectance_0_999_box_terminates_by_roulette_and_closes(gl):
 
 
 def test_paths_beyond_llvmpipe_s_loop_limit_fail_loudly(gl):
-    """max_depth 10000 in the R = 0.999 box. llvmpipe (Mesa gallivm) ends an invocation's loops once
-    they have run 65535 iterations in all (~2800 segments here): photons are cut off mid-path, and
-    the batch's exact ledger check then refuses the result instead of returning it. On a device
-    without that limit the ledger closes and nothing escapes the closed box."""
-    if "llvmpipe" in describe(gl):
+    """max_depth 10000 in the R = 0.999 box. llvmpipe before Mesa 25 (gallivm) ends an invocation's
+    loops once they have run 65535 iterations in all (~2800 segments here): photons are cut off
+    mid-path, and the batch's exact ledger check then refuses the result instead of returning it.
+    On a device without that limit (Mesa 25, as `make test` uses on Debian 12; GPUs) the ledger
+    closes, nothing escapes the closed box, and it absorbs 10 (1 - 0.999^10000) W."""
+    if has_loop_limit(describe(gl)):
         # The refusal names the cause (the driver's loop limit, not a tally overflow) and what helps.
         with pytest.raises(RuntimeError, match="does not close") as refused, \
                 pytest.warns(RuntimeWarning, match="llvmpipe"):
@@ -373,6 +376,8 @@ def test_paths_beyond_llvmpipe_s_loop_limit_fail_loudly(gl):
         return
     res = gf.trace(_white_box(), photons=640, seed=12, max_depth=10_000, batches=4)
     assert res.ledger_residual() < 1e-12 and res.ledger["escaped"] <= 1e-7 * 10.0
+    # every photon leaves 1 - R of what it carries at each of its 10000 walls: no noise to allow for
+    assert res.ledger["absorbed"] == pytest.approx(10.0 * (1.0 - 0.999 ** 10_000), rel=1e-9)
 
 
 def _open_ledger(emitted, lost):
