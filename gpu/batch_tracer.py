@@ -14,6 +14,7 @@ import time
 import numpy as np
 
 from . import estimate
+from .buffer_textures import geometry_reads, geometry_textures
 from .dispatch_pacing import DispatchPacer
 from .programs import program_for
 from .trace_plan import WORKGROUP_SIZE, TracePlan
@@ -34,13 +35,22 @@ class BatchTracer:
 
     def _upload(self):
         plan, settings, ctx = self.plan, self.plan.settings, self.ctx
-        t_compile = time.perf_counter()
-        self.program = program = program_for(ctx, "trace.comp", plan.features)
-        self.compile_s = time.perf_counter() - t_compile
+        reads = geometry_reads()  # before anything is allocated: a bad choice leaves nothing behind
         self._inputs = {b: ctx.buffer(a) for b, a in plan.inputs.items()}
         self._tallies = {b: ctx.buffer(reserve=8 * n) for b, n in plan.tally_sizes.items()}
         self._buffers = list(self._inputs.values()) + list(self._tallies.values())
         self.gpu_bytes = sum(b.size for b in self._buffers)
+        # Nodes and triangles as buffer textures where this context can address them (the plan's
+        # features then say so, and so does the result's).
+        self._textures = geometry_textures(ctx, self._inputs, reads)
+        plan.features["GEOMETRY_TEXTURES"] = self._textures is not None
+        t_compile = time.perf_counter()
+        try:
+            self.program = program = program_for(ctx, "trace.comp", plan.features)
+        except Exception:  # nothing stays allocated after a failed compile
+            self.release()
+            raise
+        self.compile_s = time.perf_counter() - t_compile
         # What was made, by the estimate's own accounting (tests compare the two).
         self.memory = estimate.gpu_memory({b: buf.size for b, buf in self._inputs.items()},
                                           {b: buf.size for b, buf in self._tallies.items()})
@@ -73,6 +83,8 @@ class BatchTracer:
         with self.ctx:
             for binding, buf in {**self._inputs, **self._tallies}.items():
                 buf.bind_to_storage_buffer(binding)
+            if self._textures is not None:
+                self._textures.bind()
             for buf in self._tallies.values():
                 buf.clear()
             if settings.stratified:  # a new Owen scramble of the Sobol' points per batch
@@ -102,6 +114,8 @@ class BatchTracer:
         """Free the GPU buffers (the compiled program stays cached on the context)."""
         if self._buffers:
             with self.ctx:
+                if self._textures is not None:
+                    self._textures.release()
                 for buf in self._buffers:
                     buf.release()
             self._buffers = []

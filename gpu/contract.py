@@ -1,6 +1,7 @@
 """The GPU contract: what the Python side and the shaders must agree on, declared once.
 
-Four tables: the binding points of the shader storage buffers, the record strides (vec4s per
+Five tables: the binding points of the shader storage buffers, the texture units of those also
+read as buffer textures, the record strides (vec4s per
 record of a packed buffer), the lamp kinds with the feature flag that compiles each one's
 emission code, and the ledger categories in slot order. :func:`define_lines` turns them into
 ``#define``s that gpu/shader_source.py writes into every assembled shader (``BINDING_LAMPS 4``,
@@ -59,6 +60,16 @@ BINDING = Table("BINDING_", {
     "SENSOR_TALLY": 13,      # shaders/sensors.glsl: incident units per (sensor cell, channel)
     "INSTANCES": 14,         # shaders/instances.glsl: instance records (INSTANCE_VEC4S each)
     "TRAVERSAL_TALLY": 15,   # shaders/tally.glsl: node visits, triangle tests (COUNT_TRAVERSAL)
+})
+
+# Texture units of the storage buffers that are also read as buffer textures (samplerBuffer,
+# texelFetch: cheaper than divergent SSBO reads on llvmpipe; gpu/buffer_textures.py). Each names
+# the binding of the buffer it views: layout(binding = TEXTURE_UNIT_<NAME>) in shaders/bvh.glsl
+# and shaders/sensors.glsl.
+TEXTURE_UNIT = Table("TEXTURE_UNIT_", {
+    "BVH_NODES": 0,          # RGBA32UI: the child codes' bits are NaN patterns as floats
+    "TRIANGLES": 1,          # RGBA32F
+    "SENSOR_GEOMETRY": 2,    # RGBA32UI: sensor nodes and triangles (cell slots as int bits)
 })
 
 # vec4s per record of a packed buffer: <NAME>_VEC4S.
@@ -125,7 +136,7 @@ def ledger_slots(n_channels: int, n_lamps: int) -> int:
 def contract_defines() -> dict:
     """Every name of the contract with its value, as the shaders see it."""
     return {
-        **BINDING.defines(), **RECORD_VEC4S.defines(),
+        **BINDING.defines(), **TEXTURE_UNIT.defines(), **RECORD_VEC4S.defines(),
         **{kind.shader_name: kind.id for kind in LAMP_KINDS.values()},
         **LEDGER.defines(), "LEDGER_CATEGORIES": len(LEDGER),
     }
@@ -151,6 +162,8 @@ def _check():
         raise AssertionError(f"gpu/contract.py: lamp kind ids must be 0..{len(ids) - 1}, got {ids}")
     if len(set(BINDING.values())) != len(BINDING):
         raise AssertionError("gpu/contract.py: two buffers share a binding point")
+    if not set(TEXTURE_UNIT) <= set(BINDING) or len(set(TEXTURE_UNIT.values())) != len(TEXTURE_UNIT):
+        raise AssertionError("gpu/contract.py: each texture unit views one buffer of BINDING, one unit each")
 
 
 _check()

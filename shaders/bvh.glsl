@@ -10,8 +10,24 @@
 #ifndef GF_CONTRACT
 #error the GPU contract (gpu/contract.py) is missing: assemble with gpu/shader_source.py
 #endif
+// Nodes and triangles are read as buffer textures over the same buffers where the trace chose
+// so (GEOMETRY_TEXTURES, gpu/buffer_textures.py: texelFetch costs less than a divergent SSBO read
+// on llvmpipe), else as storage buffers. The nodes' texture is RGBA32UI: their child codes, as
+// float bits, are NaN patterns that a float texture fetch need not keep.
+#ifndef GEOMETRY_TEXTURES
+#define GEOMETRY_TEXTURES 0
+#endif
+#if GEOMETRY_TEXTURES
+layout(binding = TEXTURE_UNIT_BVH_NODES) uniform usamplerBuffer bvh_node_texels;
+layout(binding = TEXTURE_UNIT_TRIANGLES) uniform samplerBuffer triangle_texels;
+#define BVH_NODE(i) uintBitsToFloat(texelFetch(bvh_node_texels, (i)))
+#define TRIANGLE(i) texelFetch(triangle_texels, (i))
+#else
 layout(std430, binding = BINDING_BVH_NODES) readonly buffer BvhNodes { vec4 bvh_nodes[]; };
 layout(std430, binding = BINDING_TRIANGLES) readonly buffer Triangles { vec4 triangles[]; };
+#define BVH_NODE(i) bvh_nodes[i]
+#define TRIANGLE(i) triangles[i]
+#endif
 
 struct Hit { float t; int tri; float u; float v; int inst; };  // u, v: barycentrics; inst: instance or -1
 
@@ -35,7 +51,7 @@ uint node_visits = 0u, triangle_tests = 0u;
 #define BARY_EPS 1e-5
 void intersect_triangle(int t, vec3 o, vec3 d, int skip_tri, inout Hit hit) {
     int at = TRIANGLE_VEC4S * t;
-    vec3 v0 = triangles[at].xyz, e1 = triangles[at + 1].xyz, e2 = triangles[at + 2].xyz;
+    vec3 v0 = TRIANGLE(at).xyz, e1 = TRIANGLE(at + 1).xyz, e2 = TRIANGLE(at + 2).xyz;
     vec3 p = cross(d, e2);
     float det = dot(e1, p);
     if (abs(det) < 1e-30) return;
@@ -110,8 +126,8 @@ Hit trace_closest(vec3 o, vec3 d, int skip_tri) {
     int node = 0;
     while (true) {
         COUNT_VISIT;
-        vec4 a = bvh_nodes[BVH_NODE_VEC4S * node], b = bvh_nodes[BVH_NODE_VEC4S * node + 1];
-        vec4 c = bvh_nodes[BVH_NODE_VEC4S * node + 2], e = bvh_nodes[BVH_NODE_VEC4S * node + 3];
+        vec4 a = BVH_NODE(BVH_NODE_VEC4S * node), b = BVH_NODE(BVH_NODE_VEC4S * node + 1);
+        vec4 c = BVH_NODE(BVH_NODE_VEC4S * node + 2), e = BVH_NODE(BVH_NODE_VEC4S * node + 3);
         int left = floatBitsToInt(a.w), right = floatBitsToInt(b.w);
         float tl, tr;
         bool hl = slab(a.xyz, b.xyz, o, inv_d, hit.t, tl);

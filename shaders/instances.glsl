@@ -55,7 +55,7 @@ Hit trace_closest_instanced(vec3 o, vec3 d, int skip_tri, int skip_inst) {
         }
         COUNT_VISIT;
         int at = BVH_NODE_VEC4S * (node_base + node);
-        vec4 a = bvh_nodes[at], b = bvh_nodes[at + 1], c = bvh_nodes[at + 2], e = bvh_nodes[at + 3];
+        vec4 a = BVH_NODE(at), b = BVH_NODE(at + 1), c = BVH_NODE(at + 2), e = BVH_NODE(at + 3);
         int left = floatBitsToInt(a.w), right = floatBitsToInt(b.w);
         float tl, tr;
         bool hl = slab(a.xyz, b.xyz, ro, rinv, hit.t, tl);
@@ -99,7 +99,7 @@ void instance_hit_geometry(Hit hit, out vec3 v0, out vec3 e1, out vec3 e2, out v
     int at = INSTANCE_VEC4S * hit.inst;
     vec4 f0 = instances[at + 3], f1 = instances[at + 4], f2 = instances[at + 5];
     int tri_at = TRIANGLE_VEC4S * hit.tri;
-    vec3 lv0 = triangles[tri_at].xyz, le1 = triangles[tri_at + 1].xyz, le2 = triangles[tri_at + 2].xyz;
+    vec3 lv0 = TRIANGLE(tri_at).xyz, le1 = TRIANGLE(tri_at + 1).xyz, le2 = TRIANGLE(tri_at + 2).xyz;
     v0 = vec3(dot(f0.xyz, lv0) + f0.w, dot(f1.xyz, lv0) + f1.w, dot(f2.xyz, lv0) + f2.w);
     e1 = vec3(dot(f0.xyz, le1), dot(f1.xyz, le1), dot(f2.xyz, le1));
     e2 = vec3(dot(f0.xyz, le2), dot(f1.xyz, le2), dot(f2.xyz, le2));

@@ -13,7 +13,13 @@
 #ifndef GF_CONTRACT
 #error the GPU contract (gpu/contract.py) is missing: assemble with gpu/shader_source.py
 #endif
+#if GEOMETRY_TEXTURES  // as the scene's nodes (bvh.glsl); RGBA32UI, as nodes and cell slots are int bits
+layout(binding = TEXTURE_UNIT_SENSOR_GEOMETRY) uniform usamplerBuffer sensor_texels;
+#define SENSOR_GEOMETRY(i) uintBitsToFloat(texelFetch(sensor_texels, (i)))
+#else
 layout(std430, binding = BINDING_SENSOR_GEOMETRY) readonly buffer SensorGeometry { vec4 sensor_geometry[]; };
+#define SENSOR_GEOMETRY(i) sensor_geometry[i]
+#endif
 layout(std430, binding = BINDING_SENSOR_TALLY) buffer SensorTally { uint sensor_tally[]; };
 
 // Cell of sensor triangle t crossed by the segment o + s d, 0 < s < t_max, or -1. Exact
@@ -21,7 +27,7 @@ layout(std430, binding = BINDING_SENSOR_TALLY) buffer SensorTally { uint sensor_
 // along an edge twice.
 int sensor_cell(int t, vec3 o, vec3 d, float t_max) {
     int at = SENSOR_TRI_BASE + TRIANGLE_VEC4S * t;
-    vec4 a = sensor_geometry[at], b = sensor_geometry[at + 1], c = sensor_geometry[at + 2];
+    vec4 a = SENSOR_GEOMETRY(at), b = SENSOR_GEOMETRY(at + 1), c = SENSOR_GEOMETRY(at + 2);
     vec3 p = cross(d, c.xyz);
     float det = dot(b.xyz, p);
     if (abs(det) < 1e-30) return -1;
@@ -53,8 +59,8 @@ void record_sensors(vec3 o, vec3 d, float t_max, SENSOR_POWER) {
     int sp = 0;
     int node = 0;
     while (true) {
-        vec4 a = sensor_geometry[BVH_NODE_VEC4S * node], b = sensor_geometry[BVH_NODE_VEC4S * node + 1];
-        vec4 c = sensor_geometry[BVH_NODE_VEC4S * node + 2], e = sensor_geometry[BVH_NODE_VEC4S * node + 3];
+        vec4 a = SENSOR_GEOMETRY(BVH_NODE_VEC4S * node), b = SENSOR_GEOMETRY(BVH_NODE_VEC4S * node + 1);
+        vec4 c = SENSOR_GEOMETRY(BVH_NODE_VEC4S * node + 2), e = SENSOR_GEOMETRY(BVH_NODE_VEC4S * node + 3);
         int left = floatBitsToInt(a.w), right = floatBitsToInt(b.w);
         float tl, tr;
         // A one-leaf tree is packed with an inverted empty right box (gpu/packing.py pack_nodes),

@@ -173,8 +173,8 @@ void main() {
         uvec2 info;
         instance_hit_geometry(hit, v0, e1, e2, n, info);
 #else
-        vec3 v0 = triangles[TRIANGLE_VEC4S * hit.tri].xyz;
-        vec3 e1 = triangles[TRIANGLE_VEC4S * hit.tri + 1].xyz, e2 = triangles[TRIANGLE_VEC4S * hit.tri + 2].xyz;
+        vec3 v0 = TRIANGLE(TRIANGLE_VEC4S * hit.tri).xyz;
+        vec3 e1 = TRIANGLE(TRIANGLE_VEC4S * hit.tri + 1).xyz, e2 = TRIANGLE(TRIANGLE_VEC4S * hit.tri + 2).xyz;
         vec3 n = normalize(cross(e1, e2));
         uvec2 info = tri_info[hit.tri];
 #endif
