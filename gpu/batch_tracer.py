@@ -16,6 +16,7 @@ import numpy as np
 from . import estimate
 from .buffer_textures import geometry_reads, geometry_textures
 from .dispatch_pacing import DispatchPacer
+from .persistent_lanes import lane_groups
 from .programs import program_for
 from .trace_plan import WORKGROUP_SIZE, TracePlan
 
@@ -35,7 +36,8 @@ class BatchTracer:
 
     def _upload(self):
         plan, settings, ctx = self.plan, self.plan.settings, self.ctx
-        reads = geometry_reads()  # before anything is allocated: a bad choice leaves nothing behind
+        # Read paths and dispatch shape first: a bad choice is refused before anything is allocated.
+        reads, self.lane_groups = geometry_reads(), lane_groups(self.device)
         self._inputs = {b: ctx.buffer(a) for b, a in plan.inputs.items()}
         self._tallies = {b: ctx.buffer(reserve=8 * n) for b, n in plan.tally_sizes.items()}
         self._buffers = list(self._inputs.values()) + list(self._tallies.values())
@@ -44,12 +46,14 @@ class BatchTracer:
         # features then say so, and so does the result's).
         self._textures = geometry_textures(ctx, self._inputs, reads)
         plan.features["GEOMETRY_TEXTURES"] = self._textures is not None
+        plan.features["PERSISTENT_LANES"] = self.lane_groups > 0  # gpu/persistent_lanes.py
         t_compile = time.perf_counter()
         try:
             self.program = program = program_for(ctx, "trace.comp", plan.features)
         except Exception:  # nothing stays allocated after a failed compile
             self.release()
             raise
+        self._warm_up()
         self.compile_s = time.perf_counter() - t_compile
         # What was made, by the estimate's own accounting (tests compare the two).
         self.memory = estimate.gpu_memory({b: buf.size for b, buf in self._inputs.items()},
@@ -62,6 +66,24 @@ class BatchTracer:
             if name in program:
                 program[name] = value
         program["u_seed_lo"], program["u_seed_hi"] = settings.seed & 0xFFFFFFFF, settings.seed >> 32
+
+    def _warm_up(self):
+        """One empty dispatch (``u_photons`` = 0: every invocation returns at once) with the trace's
+        buffers and textures bound, waited for. llvmpipe (and some GPU drivers) compile a program
+        to machine code at its first dispatch, for the resources bound then: for a full-spectrum
+        shader that takes seconds, which would otherwise count as the first batch's tracing time
+        and make the speed measured there, the dispatch pacing and the projected run time
+        (LongTraceWarning) wrong. Here it counts as compile time."""
+        self._bind()
+        self.program["u_photons"] = 0
+        self.program.run(group_x=1)
+        self.ctx.finish()
+
+    def _bind(self):
+        for binding, buf in {**self._inputs, **self._tallies}.items():
+            buf.bind_to_storage_buffer(binding)
+        if self._textures is not None:
+            self._textures.bind()
 
     @property
     def released(self) -> bool:
@@ -81,10 +103,7 @@ class BatchTracer:
             raise RuntimeError("this trace's GPU buffers have been released")
         batch_photons = plan.batch_sizes[batch]
         with self.ctx:
-            for binding, buf in {**self._inputs, **self._tallies}.items():
-                buf.bind_to_storage_buffer(binding)
-            if self._textures is not None:
-                self._textures.bind()
+            self._bind()
             for buf in self._tallies.values():
                 buf.clear()
             if settings.stratified:  # a new Owen scramble of the Sobol' points per batch
@@ -98,7 +117,8 @@ class BatchTracer:
                 program["u_photons"] = n
                 program["u_first_lo"], program["u_first_hi"] = start & 0xFFFFFFFF, start >> 32
                 t_dispatch = time.perf_counter()
-                program.run(group_x=(n + WORKGROUP_SIZE - 1) // WORKGROUP_SIZE)
+                groups = (n + WORKGROUP_SIZE - 1) // WORKGROUP_SIZE
+                program.run(group_x=min(groups, self.lane_groups) if self.lane_groups else groups)
                 if self.pacer.timing:  # to the dispatch's end: its time sizes the next (gpu/dispatch_pacing.py)
                     self.ctx.finish()
                     self.pacer.record(n, time.perf_counter() - t_dispatch)

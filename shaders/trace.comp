@@ -115,44 +115,70 @@ vec3 scatter_direction(int event, vec3 d, vec3 n_in, vec3 n_out, uint material, 
     return cosine_direction(n_out, rng_float(rng), rng_float(rng));
 }
 
+// Persistent lanes (PERSISTENT_LANES): each invocation traces photons k, k + stride, ... of the
+// dispatch, one segment per turn of one loop, and starts its next photon in the turn after one
+// ends, so the lanes of a SIMD group (8 on llvmpipe, a warp on a GPU) stay busy while the longest
+// path among them finishes. Each photon's random numbers and Sobol' point depend on its index
+// only, and tallies are integer atomics: the answers do not depend on which lane traced what.
+// Without it, stride = u_photons: one photon per invocation.
+#ifndef PERSISTENT_LANES
+#define PERSISTENT_LANES 0
+#endif
+
 void main() {
     uint k = gl_GlobalInvocationID.x;
     if (k >= u_photons) return;
-    uint64_t photon = ((uint64_t(u_first_hi) << 32u) | uint64_t(u_first_lo)) + uint64_t(k);
-    Rng rng = rng_for_photon((uint64_t(u_seed_hi) << 32u) | uint64_t(u_seed_lo), photon);
-
-    uint lamp = pick_lamp(rng_float(rng));
-    TALLY_ADD(ledger_tally, LEDGER_LAMP_COUNT + int(lamp), 1UL);
-    vec3 o, d;
-#if STRATIFIED
-    vec2 first = sobol2(u_batch_offset + k, u_scramble);
+#if PERSISTENT_LANES
+    uint stride = gl_NumWorkGroups.x * uint(WORKGROUP_SIZE);
 #else
-    vec2 first = vec2(rng_float(rng), rng_float(rng));
+    uint stride = u_photons;
 #endif
-    emit_photon(lamp, first, rng, o, d);
-
+    uint64_t seed = (uint64_t(u_seed_hi) << 32u) | uint64_t(u_seed_lo);
+    uint64_t first_photon = (uint64_t(u_first_hi) << 32u) | uint64_t(u_first_lo);
+    Rng rng;
+    vec3 o, d;
 #if SPECTRAL_FULL
     uint64_t power[N_CHANNELS];
-    for (int c = 0; c < N_CHANNELS; ++c) power[c] = lamp_units[uint(c) + uint(N_CHANNELS) * lamp];
 #else
-    uint64_t power = 4294967296UL;
+    uint64_t power;
+    uint channel;
+#endif
+    int depth = 0, skip_tri = -1, skip_inst = -1;
+    bool start = true;
+    uint64_t segments = 0UL;
+    while (true) {
+        if (start) {  // a new photon: lamp, origin, direction, power
+            start = false;
+            depth = 0;
+            skip_tri = -1;
+            skip_inst = -1;
+            rng = rng_for_photon(seed, first_photon + uint64_t(k));
+            uint lamp = pick_lamp(rng_float(rng));
+            TALLY_ADD(ledger_tally, LEDGER_LAMP_COUNT + int(lamp), 1UL);
+#if STRATIFIED
+            vec2 first = sobol2(u_batch_offset + k, u_scramble);
+#else
+            vec2 first = vec2(rng_float(rng), rng_float(rng));
+#endif
+            emit_photon(lamp, first, rng, o, d);
+#if SPECTRAL_FULL
+            for (int c = 0; c < N_CHANNELS; ++c) power[c] = lamp_units[uint(c) + uint(N_CHANNELS) * lamp];
+#else
+            power = 4294967296UL;
 #if SPECTRAL_SAMPLED
-    uint channel = pick_channel(lamp, rng_float(rng));
-    LEDGER_ADD(LEDGER_EMITTED, channel, power);
+            channel = pick_channel(lamp, rng_float(rng));
+            LEDGER_ADD(LEDGER_EMITTED, channel, power);
 #else
-    uint channel = uint(floatBitsToInt(lamps[LAMP_STRIDE * lamp + 3u].w));
+            channel = uint(floatBitsToInt(lamps[LAMP_STRIDE * lamp + 3u].w));
 #endif
 #endif
-
-    uint segments = 0u;
-    int skip_tri = -1, skip_inst = -1;
-    for (int depth = 0; ; ++depth) {
+        }
 #if HAS_INSTANCES
         Hit hit = trace_closest_instanced(o, d, skip_tri, skip_inst);
 #else
         Hit hit = trace_closest(o, d, skip_tri);
 #endif
-        segments += 1u;
+        segments += 1UL;
 #if HAS_SENSORS
 #if SPECTRAL_FULL
         record_sensors(o, d, hit.t, power);
@@ -160,57 +186,67 @@ void main() {
         record_sensors(o, d, hit.t, power, channel);
 #endif
 #endif
+        bool ended = true;
         if (hit.tri < 0) {
 #if SPECTRAL_FULL
             for (int c = 0; c < N_CHANNELS; ++c) LEDGER_ADD(LEDGER_ESCAPED, c, power[c]);
 #else
             LEDGER_ADD(LEDGER_ESCAPED, channel, power);
 #endif
-            break;
-        }
+        } else {
 #if HAS_INSTANCES
-        vec3 v0, e1, e2, n;
-        uvec2 info;
-        instance_hit_geometry(hit, v0, e1, e2, n, info);
+            vec3 v0, e1, e2, n;
+            uvec2 info;
+            instance_hit_geometry(hit, v0, e1, e2, n, info);
 #else
-        vec3 v0 = TRIANGLE(TRIANGLE_VEC4S * hit.tri).xyz;
-        vec3 e1 = TRIANGLE(TRIANGLE_VEC4S * hit.tri + 1).xyz, e2 = TRIANGLE(TRIANGLE_VEC4S * hit.tri + 2).xyz;
-        vec3 n = normalize(cross(e1, e2));
-        uvec2 info = tri_info[hit.tri];
+            vec3 v0 = TRIANGLE(TRIANGLE_VEC4S * hit.tri).xyz;
+            vec3 e1 = TRIANGLE(TRIANGLE_VEC4S * hit.tri + 1).xyz, e2 = TRIANGLE(TRIANGLE_VEC4S * hit.tri + 2).xyz;
+            vec3 n = normalize(cross(e1, e2));
+            uvec2 info = tri_info[hit.tri];
 #endif
-        bool front = dot(d, n) < 0.0;
-        vec3 n_in = front ? n : -n;  // normal on the side the photon came from
-        uint material = tri_material[hit.tri];
-        float cos_i = abs(dot(d, n));
-        int event;
+            bool front = dot(d, n) < 0.0;
+            vec3 n_in = front ? n : -n;  // normal on the side the photon came from
+            uint material = tri_material[hit.tri];
+            float cos_i = abs(dot(d, n));
+            int event;
 #if SPECTRAL_FULL
-        if (!interact_full(power, material, front, cos_i, info, rng, event)) break;
+            bool goes_on = interact_full(power, material, front, cos_i, info, rng, event);
 #else
-        if (!interact_single(power, channel, material, front, cos_i, info, rng, event)) break;
+            bool goes_on = interact_single(power, channel, material, front, cos_i, info, rng, event);
 #endif
-        if (depth + 1 >= u_max_depth) {
+            if (goes_on && depth + 1 >= u_max_depth) {
 #if SPECTRAL_FULL
-            for (int c = 0; c < N_CHANNELS; ++c) LEDGER_ADD(LEDGER_CUT_DEPTH, c, power[c]);
+                for (int c = 0; c < N_CHANNELS; ++c) LEDGER_ADD(LEDGER_CUT_DEPTH, c, power[c]);
 #else
-            LEDGER_ADD(LEDGER_CUT_DEPTH, channel, power);
+                LEDGER_ADD(LEDGER_CUT_DEPTH, channel, power);
 #endif
-            break;
-        }
+                goes_on = false;
+            }
 #if USE_MIN_POWER || USE_ROULETTE
 #if SPECTRAL_FULL
-        if (!survive_full(power, rng)) break;
+            if (goes_on) goes_on = survive_full(power, rng);
 #else
-        if (!survive_single(power, channel, rng)) break;
+            if (goes_on) goes_on = survive_single(power, channel, rng);
 #endif
 #endif
-        bool reflected = event == EV_DIFFUSE_R || event == EV_SPECULAR_R;
-        vec3 n_out = reflected ? n_in : -n_in;
-        d = scatter_direction(event, d, n_in, n_out, material, rng);
-        o = scatter_origin(hit, v0, e1, e2, n_out);
-        skip_tri = hit.tri;
-        skip_inst = hit.inst;
+            if (goes_on) {
+                bool reflected = event == EV_DIFFUSE_R || event == EV_SPECULAR_R;
+                vec3 n_out = reflected ? n_in : -n_in;
+                d = scatter_direction(event, d, n_in, n_out, material, rng);
+                o = scatter_origin(hit, v0, e1, e2, n_out);
+                skip_tri = hit.tri;
+                skip_inst = hit.inst;
+                depth += 1;
+                ended = false;
+            }
+        }
+        if (ended) {
+            k += stride;
+            if (k >= u_photons) break;
+            start = true;
+        }
     }
-    TALLY_ADD(ledger_tally, LEDGER_SEGMENTS, uint64_t(segments));
+    TALLY_ADD(ledger_tally, LEDGER_SEGMENTS, segments);
 #if COUNT_TRAVERSAL
     TALLY_ADD(traversal_tally, 0, uint64_t(node_visits));
     TALLY_ADD(traversal_tally, 1, uint64_t(triangle_tests));

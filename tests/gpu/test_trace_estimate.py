@@ -8,6 +8,7 @@ a process also imports colour-science and SciPy tables (~80 MiB, once); a warm-u
 that out of the measured peak.
 """
 
+import os
 import tracemalloc
 import warnings
 
@@ -171,6 +172,30 @@ def test_no_warning_when_the_time_limit_is_below_long_trace_s(gl):
         warnings.simplefilter("error", LongTraceWarning)
         res = gf.trace(plane_scene(4), photons=10**9, time_limit=0.3, long_trace_s=1.0)
     assert res.stop_reason in ("time_limit", "photons")
+
+
+def test_a_fresh_program_s_machine_code_compile_is_not_taken_for_slow_tracing(gl, monkeypatch):
+    """llvmpipe compiles a program to machine code at its first dispatch (a full-spectrum shader:
+    seconds, unless Mesa's shader disk cache has it): that time was counted as the first batch's
+    tracing, so a 40,000-photon trace was projected at "6.76 min ... 98.6 photons/s" and warned.
+    The trace now waits for it in an empty dispatch, counted as compile time. A comment with a
+    fresh nonce makes the source new to any cache."""
+    from greenflux.gpu import programs
+    nonce = os.urandom(8).hex()
+    assemble = programs.assemble
+
+    def fresh(entry, defines=None, **kw):
+        source = assemble(entry, defines, **kw)
+        source.text += f"// {nonce}\n"
+        return source
+
+    monkeypatch.setattr(programs, "assemble", fresh)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", LongTraceWarning)
+        res = gf.trace(plane_scene(4, spectral_leaf=True), photons=20_000, batches=8, spectral="full",
+                       wavelengths=(400, 700, 30), long_trace_s=60.0)
+    t = res.timings
+    assert res.stop_reason == "photons" and t["trace_s"] < t["compile_s"], t
 
 
 def test_10_12_photons_warn_within_the_first_batch(gl):

@@ -1,12 +1,15 @@
-"""Geometry read as buffer textures (gpu/buffer_textures.py): the same photons, the same answers to
-the last bit as through storage buffers, for flat scenes, instances and sensors; the storage path
-where the context cannot address the buffers or the user asks for it."""
+"""How the GPU reads the geometry and schedules the photons must not change a bit of the answer:
+buffer textures (gpu/buffer_textures.py) against storage buffers, persistent lanes
+(gpu/persistent_lanes.py) against one photon per invocation, for flat scenes, instances and
+sensors, full and one-channel spectra; the storage path where the context cannot address the
+buffers; bad choices refused by name."""
 
 import numpy as np
 import pytest
 
 import greenflux as gf
-from greenflux.gpu import buffer_textures
+from greenflux.gpu import buffer_textures, persistent_lanes
+from greenflux.gpu.mesa_runtime import has_loop_limit
 from greenflux.scenes.greenhouse import sensor_grid
 from greenflux.scenes.primitives import grid_plane, icosphere
 
@@ -69,4 +72,39 @@ def test_the_context_reports_a_texel_limit(gl):
 def test_an_unknown_read_choice_is_refused_by_name(gl, monkeypatch):
     monkeypatch.setenv(buffer_textures.READS_ENV, "images")
     with pytest.raises(ValueError, match="GREENFLUX_GEOMETRY_READS='images'"):
+        gf.trace(_scene(), photons=1000, seed=1)
+
+
+@pytest.mark.parametrize("spectral", ["sampled", "full"])
+def test_persistent_lanes_give_one_photon_per_invocations_answers_to_the_bit(gl, monkeypatch, spectral):
+    """3 workgroups (192 lanes, about 100 photons each, so lanes start photons mid-dispatch) against
+    one photon per invocation."""
+    scene = _scene()
+    runs = {}
+    for groups in ("0", "3"):
+        monkeypatch.setenv(persistent_lanes.LANE_GROUPS_ENV, groups)
+        runs[groups] = gf.trace(scene, photons=20_000, seed=7, spectral=spectral, wavelengths=(400, 700, 20),
+                                dispatch_photons=20_000)
+    assert runs["3"].features["PERSISTENT_LANES"] and not runs["0"].features["PERSISTENT_LANES"]
+    assert runs["3"].segments == runs["0"].segments
+    for a, b in zip(_answers(runs["0"]), _answers(runs["3"])):
+        np.testing.assert_array_equal(a, b)
+
+
+def test_persistent_lanes_are_the_default_only_on_llvmpipe_without_a_loop_limit(gl, monkeypatch):
+    monkeypatch.delenv(persistent_lanes.LANE_GROUPS_ENV, raising=False)
+    llvmpipe_25 = "llvmpipe (LLVM 15.0.6, 256 bits) | 4.5 (Core Profile) Mesa 25.0.7 | Mesa"
+    llvmpipe_22 = "llvmpipe (LLVM 15.0.6, 256 bits) | 4.5 (Core Profile) Mesa 22.3.6 | Mesa/X.org"
+    nvidia = "NVIDIA H100 80GB HBM3/PCIe/SSE2 | 4.6.0 NVIDIA 550.54.15 | NVIDIA Corporation"
+    monkeypatch.setenv("LP_NUM_THREADS", "3")
+    assert persistent_lanes.lane_groups(llvmpipe_25) == 3 * persistent_lanes.GROUPS_PER_THREAD
+    assert persistent_lanes.lane_groups(llvmpipe_22) == 0 and persistent_lanes.lane_groups(nvidia) == 0
+    res = gf.trace(_scene(), photons=2000, seed=1)
+    assert res.features["PERSISTENT_LANES"] == (not has_loop_limit(res.device) and "llvmpipe" in res.device)
+
+
+@pytest.mark.parametrize("value", ["many", "-2"])
+def test_a_bad_lane_group_count_is_refused_by_name(gl, monkeypatch, value):
+    monkeypatch.setenv(persistent_lanes.LANE_GROUPS_ENV, value)
+    with pytest.raises(ValueError, match="GREENFLUX_LANE_GROUPS"):
         gf.trace(_scene(), photons=1000, seed=1)
