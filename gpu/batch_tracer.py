@@ -29,7 +29,10 @@ class BatchTracer:
 
     def __init__(self, plan: TracePlan, ctx, device: str = ""):
         self.plan, self.ctx, self.device = plan, ctx, device
-        self.pacer = DispatchPacer(plan.settings.dispatch_photons, WORKGROUP_SIZE)
+        # With suspended photons (gpu/photon_resume.py) a dispatch holds at most what one record area holds.
+        self.resume = plan.features.get("RESUME_SEGMENTS", 0) > 0
+        limit = min(plan.settings.dispatch_photons, plan.resume_capacity) if self.resume else plan.settings.dispatch_photons
+        self.pacer = DispatchPacer(limit, WORKGROUP_SIZE)
         self._buffers = []
         with ctx:  # another context (Blender's, OSMesa) may be current here
             self._upload()
@@ -66,6 +69,10 @@ class BatchTracer:
             if name in program:
                 program[name] = value
         program["u_seed_lo"], program["u_seed_hi"] = settings.seed & 0xFFFFFFFF, settings.seed >> 32
+        self.resume_passes = 0  # passes that resumed suspended photons (gpu/photon_resume.py)
+        if self.resume:
+            from .photon_resume import HEADER_WORDS
+            program["u_resume_pass"], program["u_resume_out"] = 0, HEADER_WORDS
 
     def _warm_up(self):
         """One empty dispatch (``u_photons`` = 0: every invocation returns at once) with the trace's
@@ -78,6 +85,29 @@ class BatchTracer:
         self.program["u_photons"] = 0
         self.program.run(group_x=1)
         self.ctx.finish()
+
+    def _resume_suspended(self, n: int):
+        """Passes that resume the photons the dispatch just run suspended, until none is left
+        (gpu/photon_resume.py). Each pass reads the area the last one wrote and writes the other."""
+        from .contract import BINDING
+        from .photon_resume import HEADER_WORDS
+        plan, program, buffer = self.plan, self.program, self._inputs[BINDING.RESUME]
+        areas = (HEADER_WORDS, HEADER_WORDS + plan.resume_capacity * plan.resume_record_words)
+        written, passes = 0, 0
+        while True:
+            self.ctx.memory_barrier()
+            suspended = int(np.frombuffer(buffer.read(size=4), dtype=np.uint32)[0])
+            if suspended == 0:
+                break
+            if suspended > n:  # cannot happen: each photon of the pass writes at most one record
+                raise RuntimeError(f"{suspended} photons suspended by a pass of {n} on {self.device}")
+            buffer.write(b"\0\0\0\0")
+            program["u_resume_pass"], program["u_photons"] = 1, suspended
+            program["u_resume_in"], program["u_resume_out"] = areas[written], areas[1 - written]
+            written, passes, n = 1 - written, passes + 1, suspended
+            program.run(group_x=(suspended + WORKGROUP_SIZE - 1) // WORKGROUP_SIZE)
+        program["u_resume_pass"], program["u_resume_out"] = 0, areas[0]
+        self.resume_passes += passes
 
     def _bind(self):
         for binding, buf in {**self._inputs, **self._tallies}.items():
@@ -119,6 +149,8 @@ class BatchTracer:
                 t_dispatch = time.perf_counter()
                 groups = (n + WORKGROUP_SIZE - 1) // WORKGROUP_SIZE
                 program.run(group_x=min(groups, self.lane_groups) if self.lane_groups else groups)
+                if self.resume:
+                    self._resume_suspended(n)
                 if self.pacer.timing:  # to the dispatch's end: its time sizes the next (gpu/dispatch_pacing.py)
                     self.ctx.finish()
                     self.pacer.record(n, time.perf_counter() - t_dispatch)

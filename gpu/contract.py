@@ -60,6 +60,7 @@ BINDING = Table("BINDING_", {
     "SENSOR_TALLY": 13,      # shaders/sensors.glsl: incident units per (sensor cell, channel)
     "INSTANCES": 14,         # shaders/instances.glsl: instance records (INSTANCE_VEC4S each)
     "TRAVERSAL_TALLY": 15,   # shaders/tally.glsl: node visits, triangle tests (COUNT_TRAVERSAL)
+    "RESUME": 16,            # shaders/trace.comp: suspended photons (RESUME_SEGMENTS, gpu/photon_resume.py)
 })
 
 # Texture units of the storage buffers that are also read as buffer textures (samplerBuffer,

@@ -7,9 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from .mesa_runtime import has_loop_limit
-
-# Paths longer than this risk the per-invocation loop limit of llvmpipe before Mesa 25 (tests/gpu/test_extremes.py).
-LLVMPIPE_SAFE_DEPTH = 1000
+from .photon_resume import RESUME_SEGMENTS_ENV
 
 
 def check_closure(terms: np.ndarray, batch_photons: int, *, device: str = "", max_depth: int | None = None):
@@ -39,12 +37,13 @@ def _open_ledger_cause(shortfall: float, emitted: float, device: str, max_depth)
                 "computed wrongly; trace on another device or driver")
     if has_loop_limit(device):
         return (f"photons were cut off mid-path. {device.split(' | ')[0]}, Mesa's software renderer before "
-                "Mesa 25, ends a "
-                "shader invocation after 65 535 loop iterations in all (BVH traversal steps and bounces "
-                f"together: about 2000-3000 ray segments), and paths of up to {depth} interactions "
-                f"ran longer. What helps: a max_depth up to {LLVMPIPE_SAFE_DEPTH}, {shorten}, Mesa 25 or "
-                "later (`make venv` fetches it on Debian 12: gpu/mesa_runtime.py), or a hardware GPU, which "
-                "have no such limit")
+                "Mesa 25, ends a shader invocation after 65 535 loop iterations in all (BVH traversal "
+                "steps, channel loops and bounces together). GreenFlux suspends each photon after a "
+                "budget of segments there and resumes it in the next pass (gpu/photon_resume.py), but "
+                f"segments of this scene (paths of up to {depth} interactions) took more iterations than "
+                f"the budget allows for. What helps: a smaller budget ({RESUME_SEGMENTS_ENV}=64, say), "
+                f"{shorten}, Mesa 25 or later (`make venv` fetches it on Debian 12: gpu/mesa_runtime.py), "
+                "or a hardware GPU, which have no such limit")
     return (f"photons were lost mid-path on {device or 'the device that traced it'}: its driver ended "
             f"shader invocations before their paths were done (a loop or time limit). What helps: a "
             f"lower max_depth (now {max_depth if max_depth is not None else '?'}), or {shorten}")

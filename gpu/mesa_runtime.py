@@ -66,6 +66,11 @@ def load_mesa(folder=None) -> Path | None:
     return vendor
 
 
+def loaded_mesa() -> Path | None:
+    """The folder whose Mesa this process loaded (:func:`load_mesa`), or None (the system's GL)."""
+    return _loaded[0].parents[len(LIB_DIR.parts)] if _loaded else None
+
+
 def mesa_version(device: str) -> tuple[int, int] | None:
     """(major, minor) of the Mesa named in a device line or GL_VERSION ("... Mesa 25.0.7 ..."), or
     None for another driver."""

@@ -10,7 +10,6 @@ which needs no GL context: batches traced elsewhere are added to it (gpu/batch_r
 from __future__ import annotations
 
 import time
-import warnings
 
 import numpy as np
 
@@ -20,8 +19,6 @@ from . import estimate
 from .accumulator import TraceAccumulator
 from .batch_tracer import BatchTracer
 from .context import describe, free_device_memory_bytes, get_context
-from .ledger_closure import LLVMPIPE_SAFE_DEPTH
-from .mesa_runtime import has_loop_limit
 
 
 class TraceJob(TraceAccumulator):
@@ -43,16 +40,12 @@ class TraceJob(TraceAccumulator):
         with self.ctx:  # make it current: another context (Blender's, OSMesa) may be current here
             self.device = describe(self.ctx)  # moderngl caches ctx.info on first read: read it while current
             gpu_free = gpu_memory_limit if gpu_memory_limit is not None else free_device_memory_bytes(self.ctx)
+        # On a device with a loop limit, photons are suspended and resumed (gpu/photon_resume.py).
+        self.plan.suspend_photons_for(self.device)
         estimate.check_memory(self.estimate(), self.device, host_limit=host_memory_limit, gpu_free=gpu_free,
                               gpu_source="the given gpu_memory_limit" if gpu_memory_limit is not None
                               else "reports", fits=estimate.what_fits(self.plan.layout(), self.device,
                                                                       host_memory_limit, gpu_free))
-        if has_loop_limit(self.device) and settings.max_depth > LLVMPIPE_SAFE_DEPTH:
-            warnings.warn(f"max_depth {settings.max_depth} on llvmpipe before Mesa 25: it ends a shader invocation's loops "
-                          "after 65 535 iterations in all (about 2000-3000 ray segments), so very long photon "
-                          "paths may be cut; the energy-ledger check refuses most such traces, but some can "
-                          "count as escaped. Use Russian roulette or a max_depth up to "
-                          f"{LLVMPIPE_SAFE_DEPTH} on this device, or Mesa 25 or later (gpu/mesa_runtime.py).", RuntimeWarning, stacklevel=2)
         self.tracer = BatchTracer(self.plan, self.ctx, self.device)
         self.compile_s, self.gpu_bytes, self.memory = self.tracer.compile_s, self.tracer.gpu_bytes, self.tracer.memory
 

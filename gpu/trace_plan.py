@@ -17,7 +17,7 @@ from ..core.errors import InputError
 from ..core.geometry.scene import Scene
 from ..core.results.result_plant import plant_weights
 from ..core.settings import TraceSettings
-from . import estimate
+from . import estimate, photon_resume
 from .contract import BINDING, RECORD_VEC4S, lamp_features, lamp_kind, ledger_slots
 from .instancing import PackedInstancedGeometry
 from .packing import PackedGeometry, PackedSensors, SpectralTables
@@ -57,6 +57,20 @@ class TracePlan:
             self.tally_sizes[BINDING.TRAVERSAL_TALLY] = 2
         self.plant_weights = plant_weights(settings.wavelengths)
         self.inputs = self._packed_inputs()
+
+    def suspend_photons_for(self, device: str):
+        """On a ``device`` with a loop limit (or with ``GREENFLUX_RESUME_SEGMENTS`` set), suspend
+        each photon after a budget of segments per invocation and resume it in the next pass
+        (gpu/photon_resume.py): the feature, its record layout and the resume buffer."""
+        full = self.spectra.strategy == "full"
+        segments = photon_resume.segment_budget(device, self.spectra.n_channels, full, self.sensors is not None)
+        if segments <= 0:
+            return
+        self.features.update(RESUME_SEGMENTS=segments, RESUME_STATE_WORDS=photon_resume.STATE_WORDS)
+        largest = min(max(self.batch_sizes), self.settings.dispatch_photons)  # the largest dispatch asked for
+        self.resume_capacity = photon_resume.capacity(self.spectra.n_channels, full, WORKGROUP_SIZE, largest)
+        self.resume_record_words = photon_resume.record_words(self.spectra.n_channels, full)
+        self.inputs[BINDING.RESUME] = photon_resume.resume_buffer(self.spectra.n_channels, full, self.resume_capacity)
 
     def _packed_inputs(self) -> dict[int, np.ndarray]:
         """The input buffers' contents by binding (shaders/trace.comp), as uploaded."""

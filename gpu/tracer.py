@@ -82,12 +82,17 @@ def settings_given(settings: TraceSettings | None, photons, options: dict) -> Tr
     return settings
 
 
-def estimate_trace(scene: Scene, photons=None, **settings) -> estimate.TraceEstimate:
+def estimate_trace(scene: Scene, photons=None, *, device: str | None = None, **settings) -> estimate.TraceEstimate:
     """The GPU and host memory a trace of ``scene`` with these settings (as ``gf.trace`` takes
     them) needs, without tracing and without a GL context: the scene is packed and the job
-    planned as a trace would (so this costs what packing costs). The time is known only from a
-    speed measured on the device: :meth:`TraceJob.estimate` once the first dispatches have run."""
-    return TraceAccumulator(scene, TraceSettings.make(photons, **settings)).estimate()
+    planned as a trace would (so this costs what packing costs). ``device`` (a description line,
+    as ``res.device``) adds what that device needs besides: on one with a loop limit, the resume
+    buffer of suspended photons (gpu/photon_resume.py, up to 16 MiB). The time is known only from
+    a speed measured on the device: :meth:`TraceJob.estimate` once the first dispatches have run."""
+    accumulator = TraceAccumulator(scene, TraceSettings.make(photons, **settings))
+    if device is not None:
+        accumulator.plan.suspend_photons_for(device)
+    return accumulator.estimate()
 
 
 def make_job(scene: Scene, settings: TraceSettings, components=None, context=None, **job_options):

@@ -125,6 +125,28 @@ vec3 scatter_direction(int event, vec3 d, vec3 n_in, vec3 n_out, uint material, 
 #define PERSISTENT_LANES 0
 #endif
 
+// Suspended photons (RESUME_SEGMENTS, gpu/photon_resume.py): on a device that ends an
+// invocation's loops after a fixed count (llvmpipe before Mesa 25), an invocation traces at most
+// RESUME_SEGMENTS segments of its photon, then writes the photon's state to the resume buffer and
+// ends; the next pass (u_resume_pass = 1) reads it back and goes on. The record: o, d, depth,
+// skip_tri, skip_inst, channel, the Rng's two words, then the power per channel (two words each).
+#ifndef RESUME_SEGMENTS
+#define RESUME_SEGMENTS 0
+#endif
+#if RESUME_SEGMENTS
+layout(std430, binding = BINDING_RESUME) buffer Resume { uint resume[]; };  // [0]: photons suspended
+uniform uint u_resume_pass;    // 0: new photons; 1: the photons the last pass suspended
+uniform uint u_resume_in;      // first word of the record area read (u_resume_pass = 1)
+uniform uint u_resume_out;     // first word of the record area written
+#if SPECTRAL_FULL
+#define RESUME_RECORD_WORDS (RESUME_STATE_WORDS + 2 * N_CHANNELS)
+#else
+#define RESUME_RECORD_WORDS (RESUME_STATE_WORDS + 2)
+#endif
+void put64(uint at, uint64_t x) { resume[at] = uint(x); resume[at + 1u] = uint(x >> 32u); }
+uint64_t get64(uint at) { return uint64_t(resume[at]) | (uint64_t(resume[at + 1u]) << 32u); }
+#endif
+
 void main() {
     uint k = gl_GlobalInvocationID.x;
     if (k >= u_photons) return;
@@ -146,7 +168,29 @@ void main() {
     int depth = 0, skip_tri = -1, skip_inst = -1;
     bool start = true;
     uint64_t segments = 0UL;
+#if RESUME_SEGMENTS
+    uint here = 0u;  // segments of the current photon traced by this invocation
+#endif
     while (true) {
+#if RESUME_SEGMENTS
+        if (start && u_resume_pass != 0u) {  // a photon the last pass suspended: its state as it was
+            start = false;
+            uint at = u_resume_in + k * uint(RESUME_RECORD_WORDS);
+            o = uintBitsToFloat(uvec3(resume[at], resume[at + 1u], resume[at + 2u]));
+            d = uintBitsToFloat(uvec3(resume[at + 3u], resume[at + 4u], resume[at + 5u]));
+            depth = int(resume[at + 6u]);
+            skip_tri = int(resume[at + 7u]);
+            skip_inst = int(resume[at + 8u]);
+            rng.state = get64(at + 10u);
+            rng.inc = get64(at + 12u);
+#if SPECTRAL_FULL
+            for (int c = 0; c < N_CHANNELS; ++c) power[c] = get64(at + uint(RESUME_STATE_WORDS + 2 * c));
+#else
+            channel = resume[at + 9u];
+            power = get64(at + uint(RESUME_STATE_WORDS));
+#endif
+        }
+#endif
         if (start) {  // a new photon: lamp, origin, direction, power
             start = false;
             depth = 0;
@@ -238,9 +282,32 @@ void main() {
                 skip_inst = hit.inst;
                 depth += 1;
                 ended = false;
+#if RESUME_SEGMENTS
+                if (++here >= uint(RESUME_SEGMENTS)) {  // suspend: the next pass goes on from here
+                    uint at = u_resume_out + atomicAdd(resume[0], 1u) * uint(RESUME_RECORD_WORDS);
+                    uvec3 ob = floatBitsToUint(o), db = floatBitsToUint(d);
+                    resume[at] = ob.x; resume[at + 1u] = ob.y; resume[at + 2u] = ob.z;
+                    resume[at + 3u] = db.x; resume[at + 4u] = db.y; resume[at + 5u] = db.z;
+                    resume[at + 6u] = uint(depth);
+                    resume[at + 7u] = uint(skip_tri);
+                    resume[at + 8u] = uint(skip_inst);
+                    put64(at + 10u, rng.state);
+                    put64(at + 12u, rng.inc);
+#if SPECTRAL_FULL
+                    for (int c = 0; c < N_CHANNELS; ++c) put64(at + uint(RESUME_STATE_WORDS + 2 * c), power[c]);
+#else
+                    resume[at + 9u] = channel;
+                    put64(at + uint(RESUME_STATE_WORDS), power);
+#endif
+                    ended = true;
+                }
+#endif
             }
         }
         if (ended) {
+#if RESUME_SEGMENTS
+            here = 0u;
+#endif
             k += stride;
             if (k >= u_photons) break;
             start = true;

@@ -341,15 +341,12 @@ def test_reflectance_0_999_box_terminates_by_roulette_and_closes(gl):
     """A closed box (inward normals) with R = 0.999 around a point lamp, Russian roulette at 0.5 and
     max_depth 2000: the trace ends, the ledger closes, the walls absorb P (1 - R^D) (the
     integrating-sphere value: every photon deposits 1 - R of what it carries at each wall until the
-    depth limit), P R^D is cut by depth, and roulette loses nothing, all within error. (D = 2000
-    keeps every path inside llvmpipe's loop limit; the next test goes beyond it.)"""
+    depth limit), P R^D is cut by depth, and roulette loses nothing, all within error. No device
+    warns about such depths any more: where one has a loop limit, photons are resumed (next test)."""
     D = 2000
-    with warnings.catch_warnings(record=True) as seen:
-        warnings.simplefilter("always")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
         res = gf.trace(_white_box(), photons=3_000, seed=12, max_depth=D, roulette=0.5, batches=16)
-    # Where the device has a loop limit (llvmpipe before Mesa 25) the engine warns that such depths
-    # approach it; elsewhere it says nothing.
-    assert any("llvmpipe" in str(w.message) for w in seen) == has_loop_limit(res.device)
     assert res.ledger["escaped"] == 0.0 and res.ledger_residual() < 1e-12
     z_ok((res.ledger["absorbed"] - 10.0 * (1 - 0.999**D)) / res.ledger_stderr["absorbed"], "absorbed")
     z_ok((res.ledger["cut_depth"] - 10.0 * 0.999**D) / res.ledger_stderr["cut_depth"], "cut_depth")
@@ -358,23 +355,15 @@ def test_reflectance_0_999_box_terminates_by_roulette_and_closes(gl):
     assert 1000 < res.segments / res.photons < D
 
 
-def test_paths_beyond_llvmpipe_s_loop_limit_fail_loudly(gl):
+def test_paths_beyond_llvmpipe_s_loop_limit_close(gl):
     """max_depth 10000 in the R = 0.999 box. llvmpipe before Mesa 25 (gallivm) ends an invocation's
-    loops once they have run 65535 iterations in all (~2800 segments here): photons are cut off
-    mid-path, and the batch's exact ledger check then refuses the result instead of returning it.
-    On a device without that limit (Mesa 25, as `make test` uses on Debian 12; GPUs) the ledger
-    closes, nothing escapes the closed box, and it absorbs 10 (1 - 0.999^10000) W."""
-    if has_loop_limit(describe(gl)):
-        # The refusal names the cause (the driver's loop limit, not a tally overflow) and what helps.
-        with pytest.raises(RuntimeError, match="does not close") as refused, \
-                pytest.warns(RuntimeWarning, match="llvmpipe"):
-            gf.trace(_white_box(), photons=640, seed=12, max_depth=10_000, batches=4)
-        message = str(refused.value)
-        assert "65 535 loop iterations" in message and "max_depth 10000" in message
-        assert "roulette=" in message and "max_depth up to 1000" in message and "GPU" in message
-        assert "overflow" not in message and "dispatch_photons" not in message
-        return
+    loops once they have run 65535 iterations in all (~2800 segments here): photons were cut off
+    mid-path and the batch's ledger check refused the trace. There photons are now suspended after
+    a budget of segments and resumed (gpu/photon_resume.py); Mesa 25 and GPUs have no limit. On
+    every device the ledger closes, nothing escapes the closed box, and it absorbs 10 (1 -
+    0.999^10000) W (tests/gpu/test_mesa_runtime.py runs it on each Mesa this machine has)."""
     res = gf.trace(_white_box(), photons=640, seed=12, max_depth=10_000, batches=4)
+    assert (res.features.get("RESUME_SEGMENTS", 0) > 0) == has_loop_limit(describe(gl))
     assert res.ledger_residual() < 1e-12 and res.ledger["escaped"] <= 1e-7 * 10.0
     # every photon leaves 1 - R of what it carries at each of its 10000 walls: no noise to allow for
     assert res.ledger["absorbed"] == pytest.approx(10.0 * (1.0 - 0.999 ** 10_000), rel=1e-9)

@@ -107,7 +107,8 @@ def test_a_trace_too_large_for_the_memory_given_is_refused_with_what_fits(gl):
     is refused before anything is uploaded; the message names the estimate, the memory available
     and where that figure came from, and settings that fit. Those settings then trace."""
     scene = plane_scene(70)
-    plan = gf.estimate_trace(scene, photons=4_000, wavelengths=(300, 800, 5), batches=4)  # no GL, no trace
+    plan = gf.estimate_trace(scene, photons=4_000, wavelengths=(300, 800, 5), batches=4,  # no GL, no trace
+                             device=describe(gl))
     needed, gpu = plan.host["total"], plan.gpu["total"]
     software = estimate.is_software_renderer(describe(gl))
     limit = needed // 3 + (gpu if software else 0)
@@ -135,7 +136,8 @@ def test_the_host_limit_can_come_from_the_environment(gl, monkeypatch):
 
 def test_gpu_memory_beyond_what_the_device_has_free_is_refused(gl):
     scene = plane_scene(20)
-    with pytest.raises(gf.InputError, match=r"needs [\d.]+ KiB of GPU memory \(triangles [\d.]+ KiB, bvh_nodes .*"
+    # (on a device with a loop limit the resume buffer of suspended photons is among the parts)
+    with pytest.raises(gf.InputError, match=r"needs [\d.]+ KiB of GPU memory \((resume [\d.]+ KiB, )?triangles [\d.]+ KiB, bvh_nodes .*"
                                             r"but 9\.8 KiB is free \(the given gpu_memory_limit\): nothing was traced"):
         gf.trace(scene, photons=2_000, batches=2, gpu_memory_limit=10_000)
 
