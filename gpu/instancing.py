@@ -22,7 +22,7 @@ from ..core.geometry.triangles import GeometryWarning, zero_area_faces
 from ..core.geometry.instances import transformed_box
 from ..core.geometry.scene import Scene
 from .contract import RECORD_VEC4S
-from .packing import BLOCKERS, NO_FACE_SLOT, pack_nodes
+from .packing import BLOCKERS, NO_FACE_SLOT, pack_nodes, scene_frame
 
 
 class _Prototype:
@@ -49,10 +49,7 @@ class PackedInstancedGeometry:
 
     def __init__(self, scene: Scene):
         t0 = time.perf_counter()
-        lo, hi = scene.bounds()
-        self.origin = 0.5 * (lo + hi)
-        self.extent_m = float(np.max(hi - lo)) or 1.0
-        self.bounds = (lo, hi)
+        self.origin, self.extent_m, self.bounds = scene_frame(scene)
         tallied = scene.tallied_objects
         measured = [o.name for o in tallied if o.measured]
         self.object_names = measured + ([BLOCKERS] if len(measured) < len(tallied) else [])

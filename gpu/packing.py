@@ -24,15 +24,19 @@ NO_FACE_SLOT = 0xFFFFFFFF
 BLOCKERS = "(not measured)"  # the shared tally slot of objects traced with measured=False
 
 
+def scene_frame(scene: Scene):
+    """(origin, extent_m, bounds) of a packed scene: coordinates are stored relative to the centre
+    of its float64 bounding box (float32 keeps its precision far from the world origin)."""
+    lo, hi = scene.bounds()
+    return 0.5 * (lo + hi), float(np.max(hi - lo)) or 1.0, (lo, hi)
+
+
 class PackedGeometry:
     """Triangles in BVH leaf order, BVH nodes, per-triangle (object, face slot), face slices."""
 
     def __init__(self, scene: Scene):
         t0 = time.perf_counter()
-        lo, hi = scene.bounds()
-        self.origin = 0.5 * (lo + hi)
-        self.extent_m = float(np.max(hi - lo)) or 1.0
-        self.bounds = (lo, hi)
+        self.origin, self.extent_m, self.bounds = scene_frame(scene)
         tris, obj, slot, material = [], [], [], []
         self.materials: list = []  # distinct materials, in first-use order
         material_index: dict[int, int] = {}
