@@ -11,6 +11,7 @@ Prints the device line so that every number is tied to the card that gave it.
 
 from __future__ import annotations
 
+import os
 import sys
 import time
 
@@ -19,6 +20,7 @@ import numpy as np
 from .. import Material, PointLamp, Scene, trace
 from ..core.geometry.triangles import triangle_solid_angle_sr
 from ..core.settings import MAX_DISPATCH_PHOTONS
+from ..gpu.packing import BVH_WIDTH_ENV
 from ..scenes.paper import complex_scene
 from ..scenes.primitives import grid_plane, icosphere
 from .report import machine_line, table
@@ -30,17 +32,20 @@ DISPATCH = MAX_DISPATCH_PHOTONS       # photons per dispatch: well under 100 ms 
 def bench_rows(photons):
     scene = complex_scene()
     rows, last = [], None
-    for spectral in ("auto", "full"):
+    # binary and 4-wide BVH nodes (gpu/packing.py bvh_width): on llvmpipe wide nodes did not pay
+    for spectral, width in (("auto", "2"), ("auto", "4"), ("full", "2")):
+        os.environ[BVH_WIDTH_ENV] = width
         trace(scene, photons=1 << 20, seed=9, spectral=spectral, dispatch_photons=DISPATCH)  # compile, JIT
         t0 = time.perf_counter()
         res = trace(scene, photons=photons, seed=1, spectral=spectral, dispatch_photons=DISPATCH,
                     batches=max(16, photons // (1 << 26)))
         wall = time.perf_counter() - t0
         rate = photons / res.timings["trace_s"]
-        rows.append((res.spectral_strategy, f"{photons:.2e}", f"{res.timings['trace_s']:.3f}", f"{wall:.3f}",
+        rows.append((f"{res.spectral_strategy}, BVH width {width}", f"{photons:.2e}", f"{res.timings['trace_s']:.3f}", f"{wall:.3f}",
                      f"{rate:.3e}", f"{res.segments / res.timings['trace_s']:.3e}", f"{rate / PAPER_PHOTONS_PER_S:.1f}",
                      f"{res.ledger_residual():.1e}"))
         last = res
+    os.environ.pop(BVH_WIDTH_ENV, None)
     return rows, last
 
 

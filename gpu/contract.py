@@ -77,6 +77,7 @@ TEXTURE_UNIT = Table("TEXTURE_UNIT_", {
 RECORD_VEC4S = Table("", {
     "LAMP": 6,       # the lamp packer (_pack_lamps); layout in shaders/lamps.glsl
     "BVH_NODE": 4,   # gpu/packing.py pack_nodes: left box + code, right box + code
+    "WIDE_BVH_NODE": 7,  # gpu/packing.py pack_wide_nodes: 4 slots' boxes component-wise, their codes
     "TRIANGLE": 3,   # gpu/packing.py: v0, e1, e2 (scene and sensor triangles)
     "INSTANCE": 8,   # gpu/instancing.py: inverse rows, forward rows, ints, sign
 }, suffix="_VEC4S")

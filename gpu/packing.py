@@ -6,6 +6,7 @@ a greenhouse in projected map coordinates keeps its precision.
 
 from __future__ import annotations
 
+import os
 import time
 import warnings
 
@@ -22,6 +23,7 @@ from .contract import RECORD_VEC4S
 UNITS_PER_PHOTON = 2**32
 NO_FACE_SLOT = 0xFFFFFFFF
 BLOCKERS = "(not measured)"  # the shared tally slot of objects traced with measured=False
+BVH_WIDTH_ENV = "GREENFLUX_BVH_WIDTH"
 
 
 def scene_frame(scene: Scene):
@@ -89,7 +91,8 @@ class PackedGeometry:
         self.triangles = packed
         self.tri_info = np.stack([np.concatenate(obj)[order], np.concatenate(slot)[order]], axis=1)
         self.tri_material = np.concatenate(material)[order]
-        self.nodes = pack_nodes(bvh)
+        self.bvh_width = bvh_width()
+        self.nodes = pack_wide_nodes(bvh) if self.bvh_width == 4 else pack_nodes(bvh)
         self.triangle_count = len(t)
 
     @property
@@ -160,6 +163,68 @@ def pack_nodes(bvh) -> np.ndarray:
 
     out[:, 0, 3], out[:, 1, 3] = codes(left), codes(right)
     return out
+
+
+def bvh_width() -> int:
+    """Children per node of a flat scene's BVH on the GPU: 2 (:func:`pack_nodes`) unless
+    ``GREENFLUX_BVH_WIDTH=4`` asks for the 4-wide nodes (:func:`pack_wide_nodes`). On llvmpipe the
+    wide nodes halve the node visits but not the time (Mesa 25: 0.91-1.24× in six pairs, Mesa 22.3:
+    0.85-0.98×, PERFORMANCE.md), so binary stays the default until a GPU shows otherwise
+    (``python -m greenflux.benchmarks.gpu_bench`` times both)."""
+    asked = os.environ.get(BVH_WIDTH_ENV, "").strip() or "2"
+    if asked not in ("2", "4"):
+        raise ValueError(f"{BVH_WIDTH_ENV}={asked!r}: choose 2 or 4")
+    return int(asked)
+
+
+def pack_wide_nodes(bvh) -> np.ndarray:
+    """The binary tree collapsed to 4-wide nodes (RECORD_VEC4S.WIDE_BVH_NODE = 7 vec4 each): the
+    binary inner nodes at even depth, each holding its children, or its inner children's
+    children, as slots. The boxes are stored component-wise (min x, min y, min z, max x, max y,
+    max z of the four slots, then their codes), so one vec4 slab test meets all four
+    (shaders/bvh.glsl). Codes as in :func:`pack_nodes` (< 0 a leaf, > 0 a node), 0 for an empty
+    slot, whose box is the far point (3e38, 3e38, 3e38). Nodes in the binary tree's preorder, so
+    every subtree is one contiguous run; the root first."""
+    count, left, right = bvh.count, bvh.left.astype(np.int64), bvh.right.astype(np.int64)
+    if int(bvh.first[count > 0].max(initial=0)) >= 1 << 28 or int(count.max()) > 8:
+        raise InputError("scene too large for the BVH leaf encoding (2^28 triangles, leaves of <= 8)")
+    depth, frontier, level = np.zeros(len(count), np.int64), np.zeros(1, np.int64), 0
+    while frontier.size:
+        depth[frontier] = level
+        frontier = frontier[count[frontier] == 0]
+        frontier, level = np.concatenate([left[frontier], right[frontier]]), level + 1
+    if count[0] > 0:  # the root is a leaf: one node, one slot
+        slots = np.array([[0, -1, -1, -1]], np.int64)
+        index = np.zeros(len(count), np.int64)
+    else:
+        inner = np.flatnonzero(count == 0)
+        rank = np.empty(len(count), np.int64)
+        rank[inner] = _depth_first_rank(bvh)
+        wide = inner[depth[inner] % 2 == 0]
+        wide = wide[np.argsort(rank[wide], kind="stable")]
+        index = np.zeros(len(count), np.int64)
+        index[wide] = np.arange(len(wide))
+        a, b = left[wide], right[wide]
+        a_in, b_in = count[a] == 0, count[b] == 0
+        slots = np.stack([np.where(a_in, left[a], a), np.where(a_in, right[a], -1),
+                          np.where(b_in, left[b], b), np.where(b_in, right[b], -1)], axis=1)
+    used = slots >= 0
+    at = np.where(used, slots, 0)
+    leaf = count[at] > 0
+    codes = np.where(leaf, ~((bvh.first[at].astype(np.int64) << 3) | (count[at] - 1)), index[at])
+    codes = np.where(used, codes, 0).astype(np.int32)
+    out = np.empty((len(slots), RECORD_VEC4S.WIDE_BVH_NODE, 4), dtype=np.float32)
+    far = np.float32(3e38)
+    for axis in range(3):
+        out[:, axis, :] = np.where(used, bvh.node_min[at, axis], far)
+        out[:, 3 + axis, :] = np.where(used, bvh.node_max[at, axis], far)
+    out[:, 6, :] = codes.view(np.float32)
+    return out
+
+
+def wide_depth(binary_depth: int) -> int:
+    """Levels of the 4-wide tree collapsed from a binary tree of ``binary_depth`` edges."""
+    return (binary_depth + 1) // 2
 
 
 def shader_optics(events: np.ndarray) -> np.ndarray:

@@ -20,7 +20,7 @@ from ..core.settings import TraceSettings
 from . import estimate, photon_resume
 from .contract import BINDING, RECORD_VEC4S, lamp_features, lamp_kind, ledger_slots
 from .instancing import PackedInstancedGeometry
-from .packing import PackedGeometry, PackedSensors, SpectralTables
+from .packing import PackedGeometry, PackedSensors, SpectralTables, wide_depth
 
 WORKGROUP_SIZE = 64
 LAMP_VEC4S = RECORD_VEC4S.LAMP  # vec4 per lamp record (shaders/lamps.glsl)
@@ -133,6 +133,7 @@ def _pack_lamps(scene: Scene, bounds, origin, groups) -> tuple[np.ndarray, np.nd
 def _defines(scene, geometry, spectra, settings, sensors=None) -> dict:
     """The ``#define``s the trace shader is compiled with for this scene and these settings."""
     kinds = {lamp.kind for lamp in scene.lamps}
+    wide = getattr(geometry, "bvh_width", 2) == 4  # flat scenes (instanced ones stay binary)
     soft = any(getattr(lamp, "soft_edge", 0.0) > 0.0 for lamp in scene.lamps)
     return {
         "WORKGROUP_SIZE": WORKGROUP_SIZE,
@@ -147,7 +148,9 @@ def _defines(scene, geometry, spectra, settings, sensors=None) -> dict:
         "STRATIFIED": settings.stratified,
         **lamp_features(kinds),
         "HAS_SOFT_SPOT": soft,
-        "STACK_SIZE": max(8, geometry.bvh_depth + 2),
+        # a binary node pushes at most one child, a 4-wide one three (gpu/packing.py pack_wide_nodes)
+        "WIDE_BVH": wide,
+        "STACK_SIZE": max(8, 3 * wide_depth(geometry.bvh_depth) + 2 if wide else geometry.bvh_depth + 2),
         "HAS_INSTANCES": bool(scene.instances),
         **({"TOP_STACK_SIZE": max(8, geometry.top_depth + 2)} if scene.instances else {}),
         "HAS_SENSORS": bool(scene.sensors),

@@ -118,14 +118,52 @@ bool slab(vec3 bmin, vec3 bmax, vec3 o, vec3 inv_d, float t_max, out float t_nea
         node = stack[--sp];                                         \
     }
 
+#ifndef WIDE_BVH
+#define WIDE_BVH 0
+#endif
+// WIDE_BVH: 4-wide nodes (gpu/packing.py pack_wide_nodes, `GREENFLUX_BVH_WIDTH=4`): one vec4
+// slab test meets the boxes of all four slots; leaves met are tested at once (their hits shorten
+// the ray for the rest), and the inner slots still met are sorted near to far by a five-exchange
+// network: the nearest is visited next, the others pushed. Half the visits of the binary tree,
+// but on llvmpipe no faster (PERFORMANCE.md): binary nodes are the default.
+#define WIDE_EXCHANGE(ta, ca, tb, cb) if (tb < ta) { float t_ = ta; ta = tb; tb = t_; int c_ = ca; ca = cb; cb = c_; }
 Hit trace_closest(vec3 o, vec3 d, int skip_tri) {
     Hit hit; hit.t = 3.0e38; hit.tri = -1; hit.u = 0.0; hit.v = 0.0; hit.inst = -1;
     vec3 inv_d = safe_inverse(d);
-    int stack[STACK_SIZE];
+    int stack[STACK_SIZE];  // set from the tree depth: one push per binary level, three per wide one
     int sp = 0;
     int node = 0;
     while (true) {
         COUNT_VISIT;
+#if WIDE_BVH
+        int at = WIDE_BVH_NODE_VEC4S * node;
+        vec4 tx0 = (BVH_NODE(at) - o.x) * inv_d.x, tx1 = (BVH_NODE(at + 3) - o.x) * inv_d.x;
+        vec4 ty0 = (BVH_NODE(at + 1) - o.y) * inv_d.y, ty1 = (BVH_NODE(at + 4) - o.y) * inv_d.y;
+        vec4 tz0 = (BVH_NODE(at + 2) - o.z) * inv_d.z, tz1 = (BVH_NODE(at + 5) - o.z) * inv_d.z;
+        ivec4 code = floatBitsToInt(BVH_NODE(at + 6));
+        vec4 t_near = max(max(min(tx0, tx1), min(ty0, ty1)), max(min(tz0, tz1), vec4(0.0)));
+        vec4 t_far = min(min(max(tx0, tx1), max(ty0, ty1)), min(max(tz0, tz1), vec4(hit.t)));
+        bvec4 met = lessThanEqual(t_near, t_far);
+        if (met.x && code.x < 0 && t_near.x <= hit.t) intersect_leaf(code.x, o, d, skip_tri, hit);
+        if (met.y && code.y < 0 && t_near.y <= hit.t) intersect_leaf(code.y, o, d, skip_tri, hit);
+        if (met.z && code.z < 0 && t_near.z <= hit.t) intersect_leaf(code.z, o, d, skip_tri, hit);
+        if (met.w && code.w < 0 && t_near.w <= hit.t) intersect_leaf(code.w, o, d, skip_tri, hit);
+        bvec4 go = bvec4(uvec4(met) & uvec4(greaterThan(code, ivec4(0))) & uvec4(lessThanEqual(t_near, vec4(hit.t))));
+        float t0 = go.x ? t_near.x : 3.4e38, t1 = go.y ? t_near.y : 3.4e38;
+        float t2 = go.z ? t_near.z : 3.4e38, t3 = go.w ? t_near.w : 3.4e38;
+        int c0 = go.x ? code.x : 0, c1 = go.y ? code.y : 0, c2 = go.z ? code.z : 0, c3 = go.w ? code.w : 0;
+        WIDE_EXCHANGE(t0, c0, t1, c1); WIDE_EXCHANGE(t2, c2, t3, c3); WIDE_EXCHANGE(t0, c0, t2, c2);
+        WIDE_EXCHANGE(t1, c1, t3, c3); WIDE_EXCHANGE(t1, c1, t2, c2);
+        if (c3 != 0) stack[sp++] = c3;
+        if (c2 != 0) stack[sp++] = c2;
+        if (c1 != 0) stack[sp++] = c1;
+        if (c0 != 0) {
+            node = c0;
+        } else {
+            if (sp == 0) break;
+            node = stack[--sp];
+        }
+#else
         vec4 a = BVH_NODE(BVH_NODE_VEC4S * node), b = BVH_NODE(BVH_NODE_VEC4S * node + 1);
         vec4 c = BVH_NODE(BVH_NODE_VEC4S * node + 2), e = BVH_NODE(BVH_NODE_VEC4S * node + 3);
         int left = floatBitsToInt(a.w), right = floatBitsToInt(b.w);
@@ -138,7 +176,8 @@ Hit trace_closest(vec3 o, vec3 d, int skip_tri) {
             hr = false;
             hl = hl && tl <= hit.t;
         }
-        BVH_NEXT(hl, hr, tl, tr, left, right, node, stack, sp);  // STACK_SIZE is set from the tree depth
+        BVH_NEXT(hl, hr, tl, tr, left, right, node, stack, sp);
+#endif
     }
     return hit;
 }

@@ -1,6 +1,7 @@
 """How the GPU reads the geometry and schedules the photons must not change a bit of the answer:
 buffer textures (gpu/buffer_textures.py) against storage buffers, persistent lanes
-(gpu/persistent_lanes.py) against one photon per invocation, for flat scenes, instances and
+(gpu/persistent_lanes.py) against one photon per invocation, 4-wide against binary BVH nodes
+(gpu/packing.py pack_wide_nodes), for flat scenes, instances and
 sensors, full and one-channel spectra; the storage path where the context cannot address the
 buffers; bad choices refused by name."""
 
@@ -8,9 +9,10 @@ import numpy as np
 import pytest
 
 import greenflux as gf
-from greenflux.gpu import buffer_textures, persistent_lanes
+from greenflux.gpu import buffer_textures, packing, persistent_lanes
 from greenflux.gpu.mesa_runtime import has_loop_limit
 from greenflux.scenes.greenhouse import sensor_grid
+from greenflux.scenes.paper import complex_scene
 from greenflux.scenes.primitives import grid_plane, icosphere
 
 
@@ -108,3 +110,40 @@ def test_a_bad_lane_group_count_is_refused_by_name(gl, monkeypatch, value):
     monkeypatch.setenv(persistent_lanes.LANE_GROUPS_ENV, value)
     with pytest.raises(ValueError, match="GREENFLUX_LANE_GROUPS"):
         gf.trace(_scene(), photons=1000, seed=1)
+
+
+@pytest.mark.parametrize("spectral", ["auto", "full"])
+def test_wide_nodes_give_the_binary_nodes_answers_with_half_the_visits(gl, monkeypatch, spectral):
+    """The paper's cubes (300 of them) with a sensor grid: the same photons meet the same
+    triangles whichever tree they walk, in about half the node visits. (Only which of two
+    triangles at exactly the same distance wins may differ: here on llvmpipe the answers are the
+    same to the bit; the test allows what such ties could move, within the errors.) Instanced
+    scenes keep binary nodes."""
+    scene = complex_scene(cubes=300)
+    scene.add_sensor("grid", *sensor_grid(4.0, 4.0, 8, 8, height_m=2.5))
+    runs = {}
+    for width in ("2", "4"):
+        monkeypatch.setenv(packing.BVH_WIDTH_ENV, width)
+        runs[width] = gf.trace(scene, photons=40_000, seed=8, spectral=spectral, wavelengths=(400, 700, 20),
+                               count_traversal=True)
+    binary, wide = runs["2"], runs["4"]
+    assert wide.features["WIDE_BVH"] and not binary.features["WIDE_BVH"]
+    assert wide.segments == pytest.approx(binary.segments, rel=1e-3)
+    for name in binary.objects:
+        assert abs(wide.total(name) - binary.total(name)) <= 4 * np.hypot(wide.total_stderr(name),
+                                                                         binary.total_stderr(name)) + 1e-12, name
+    np.testing.assert_allclose(wide.irradiance("grid"), binary.irradiance("grid"),
+                               atol=float(4 * binary.irradiance_stderr("grid").max()) + 1e-12)
+    visits = wide.traversal["node_visits"] / binary.traversal["node_visits"]
+    assert 0.4 < visits < 0.65, visits
+    assert wide.traversal["triangle_tests"] <= binary.traversal["triangle_tests"]
+    monkeypatch.setenv(packing.BVH_WIDTH_ENV, "4")
+    assert not gf.trace(_scene(), photons=2000, seed=1).features["WIDE_BVH"]  # instances: binary
+    monkeypatch.delenv(packing.BVH_WIDTH_ENV)
+    assert not gf.trace(scene, photons=2000, seed=1).features["WIDE_BVH"]  # binary by default
+
+
+def test_an_unknown_bvh_width_is_refused_by_name(gl, monkeypatch):
+    monkeypatch.setenv(packing.BVH_WIDTH_ENV, "8")
+    with pytest.raises(ValueError, match="GREENFLUX_BVH_WIDTH='8'"):
+        gf.trace(complex_scene(cubes=10), photons=1000, seed=1)
