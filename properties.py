@@ -123,7 +123,8 @@ class GreenFluxSceneSettings(bpy.types.PropertyGroup):
                                 description="Stop after this many seconds whatever the error (0: no limit)")
     max_depth: IntProperty(name="Max Depth", default=_TRACE.max_depth, min=1, max=10_000,
                            description="Surface interactions per photon; the rest is cut by depth")
-    cutoff: EnumProperty(name="Cut-off", default="NONE", items=(
+    cutoff: EnumProperty(name="Cut-off", description="How photons end besides absorption, escape and the depth limit",
+                         default="NONE", items=(
         ("NONE", "Depth only", "Photons end when absorbed, escaped or at max depth"),
         ("MIN_POWER", "Minimum power", "Cut photons below a fraction of their initial power (biased)"),
         ("ROULETTE", "Russian roulette", "Play roulette below a fraction of the initial power (unbiased)")))
@@ -131,7 +132,8 @@ class GreenFluxSceneSettings(bpy.types.PropertyGroup):
                              description="Fraction of a photon's initial power")
     roulette_threshold: FloatProperty(name="Roulette Threshold", default=0.01, min=0.0, max=0.999, precision=4,
                                       description="Fraction of a photon's initial power")
-    seed: IntProperty(name="Seed", default=_TRACE.seed, min=0)
+    seed: IntProperty(name="Seed", description="Random seed: the same seed and settings give the same result to the bit",
+                      default=_TRACE.seed, min=0)
     stratified: BoolProperty(name="Stratified Emission", default=_TRACE.stratified,
                              description="Emit from a Sobol' sequence Owen-scrambled per batch: unbiased, less noise in direct light")
     batches: IntProperty(name="Batches", default=_TRACE.batches_asked, min=2, max=4096,
@@ -142,45 +144,60 @@ class GreenFluxSceneSettings(bpy.types.PropertyGroup):
                                      description="Longest traced wavelength, nm")
     bucket_width_nm: FloatProperty(name="Bucket Width", default=_TRACE.wavelengths.width_nm, min=1.0, max=100.0,
                                    description="Width of each spectral bucket, nm")
-    spectral: EnumProperty(name="Spectral", default=_TRACE.spectral.upper(), items=(
+    spectral: EnumProperty(name="Spectral", description="How photons carry the spectrum (README: spectral strategies)",
+                           default=_TRACE.spectral.upper(), items=(
         ("AUTO", "Auto", "Grey scenes: exact per-lamp channels; otherwise full spectrum per photon"),
         ("FULL", "Full spectrum", "Every photon carries every bucket: best per-bucket spectra"),
         ("SAMPLED", "Sampled", "One bucket per photon: fastest for totals and PPFD")))
-    scope: EnumProperty(name="Trace", default="VISIBLE", items=(
+    scope: EnumProperty(name="Trace", description="Which objects take part in the trace",
+                        default="VISIBLE", items=(
         ("VISIBLE", "Visible objects", "Every visible mesh object in the view layer"),
         ("COLLECTION", "Collection", "Only the objects in one collection (and its children)")))
-    collection: PointerProperty(name="Collection", type=bpy.types.Collection)
-    display_attribute: EnumProperty(name="Show", items=DISPLAY_ATTRIBUTES, default="greenflux_absorbed_density")
-    daylight: PointerProperty(type=GreenFluxDaylightSettings)
+    collection: PointerProperty(name="Collection", description="The collection traced when Trace is Collection",
+                                type=bpy.types.Collection)
+    display_attribute: EnumProperty(name="Show", description="The per-face figure shown as false colour on traced meshes",
+                                    items=DISPLAY_ATTRIBUTES, default="greenflux_absorbed_density")
+    daylight: PointerProperty(description="Sun and sky of the trace (date, place, sky model, spectra)",
+                              type=GreenFluxDaylightSettings)
     photoperiod_h: FloatProperty(name="Photoperiod", default=16.0, min=0.0, max=24.0,
                                  description="Hours a day the light shines, for the sensors' daily light integral")
     show_distributions: BoolProperty(name="Show Light Distributions", default=True,
                                      description="Draw the distributions of photometric lights in the 3D viewport")
     result_json: StringProperty(name="Result", default="", options={"HIDDEN"},
                                 description="Last trace's figures (JSON), saved with the .blend")
-    result_partial: BoolProperty(name="Partial Result", default=False, options={"HIDDEN"})
+    result_partial: BoolProperty(name="Partial Result", description="Whether the stored result is of a trace stopped before its end",
+                                 default=False, options={"HIDDEN"})
 
 
 class GreenFluxMaterialSettings(bpy.types.PropertyGroup):
-    source: EnumProperty(name="Optics", default="GREY", items=(
+    source: EnumProperty(name="Optics", description="Where the material's reflectance and transmittance come from",
+                         default="GREY", items=(
         ("GREY", "Grey", "Constant reflectance and transmittance"),
         ("PRESET", "Preset", "A measured reflectance spectrum"),
         ("FILE", "CSV File", "Spectra from 'wavelength_nm, value' CSV files"),
         ("LEAF", "Leaf Preset", "A leaf of the GreenFlux library (PROSPECT-D traits with provenance)"),
         ("PROSPECT", "PROSPECT-D", "Leaf reflectance and transmittance from PROSPECT-D traits")),
         update=_optics_changed)
-    reflectance: FloatProperty(name="Reflectance", default=0.5, min=0.0, max=1.0, subtype="FACTOR")
-    transmittance: FloatProperty(name="Transmittance", default=0.0, min=0.0, max=1.0, subtype="FACTOR")
-    reflectance_preset: EnumProperty(name="Reflectance Preset", items=_reflectance_presets)
-    reflectance_file: StringProperty(name="Reflectance CSV", subtype="FILE_PATH", options=FILE_PATH_OPTIONS)
+    reflectance: FloatProperty(name="Reflectance", description="Fraction of incident light reflected (diffusely), all wavelengths",
+                               default=0.5, min=0.0, max=1.0, subtype="FACTOR")
+    transmittance: FloatProperty(name="Transmittance", description="Fraction of incident light transmitted (diffusely), all wavelengths",
+                                 default=0.0, min=0.0, max=1.0, subtype="FACTOR")
+    reflectance_preset: EnumProperty(name="Reflectance Preset", description="Measured reflectance spectrum of the library",
+                                     items=_reflectance_presets)
+    reflectance_file: StringProperty(name="Reflectance CSV", description="CSV file of 'wavelength_nm, reflectance' rows, next to the .blend or below it",
+                                     subtype="FILE_PATH", options=FILE_PATH_OPTIONS)
     transmittance_file: StringProperty(name="Transmittance CSV", subtype="FILE_PATH",
                                        options=FILE_PATH_OPTIONS, description="Empty: use the grey transmittance")
-    back: EnumProperty(name="Back Side", default="SAME", items=(
+    back: EnumProperty(name="Back Side", description="Optics of the side the normals point away from",
+                       default="SAME", items=(
         ("SAME", "Same as front", "Both sides have the front optics"),
         ("GREY", "Grey", "The back side has its own constant reflectance and transmittance")))
-    reflectance_back: FloatProperty(name="Back Reflectance", default=0.5, min=0.0, max=1.0, subtype="FACTOR")
-    transmittance_back: FloatProperty(name="Back Transmittance", default=0.0, min=0.0, max=1.0, subtype="FACTOR")
-    leaf_preset: EnumProperty(name="Leaf", items=_leaf_presets, update=_optics_changed)
+    reflectance_back: FloatProperty(name="Back Reflectance", description="Back side: fraction of incident light reflected",
+                                    default=0.5, min=0.0, max=1.0, subtype="FACTOR")
+    transmittance_back: FloatProperty(name="Back Transmittance", description="Back side: fraction of incident light transmitted",
+                                      default=0.0, min=0.0, max=1.0, subtype="FACTOR")
+    leaf_preset: EnumProperty(name="Leaf", description="Leaf of the GreenFlux library (PROSPECT-D traits with provenance)",
+                              items=_leaf_presets, update=_optics_changed)
     prospect_n: _prospect_property("n", "Structure N", "Leaf structure parameter (number of layers)", 2)
     prospect_cab: _prospect_property("cab", "Chlorophyll a+b", "Chlorophyll a+b content,", 2)
     prospect_car: _prospect_property("car", "Carotenoids", "Carotenoid content,", 2)
@@ -191,7 +208,8 @@ class GreenFluxMaterialSettings(bpy.types.PropertyGroup):
 
 
 class GreenFluxLightSettings(bpy.types.PropertyGroup):
-    distribution: EnumProperty(name="Distribution", default="BLENDER", update=_distribution_changed, items=(
+    distribution: EnumProperty(name="Distribution", description="The light's distribution of intensity over directions",
+                               default="BLENDER", update=_distribution_changed, items=(
         ("BLENDER", "Blender Light", "The light's own shape: point (isotropic), spot cone, area (Lambertian), sun"),
         ("PRESET", "Lamp Preset", "The measured distribution of a luminaire of the GreenFlux lamp library"),
         ("FILE", "IES / LDT File", "A measured distribution from an IES LM-63 or EULUMDAT file")))
@@ -204,13 +222,17 @@ class GreenFluxLightSettings(bpy.types.PropertyGroup):
                                      description="Length of the viewport's lines in the brightest direction")
     distribution_problem: StringProperty(name="Distribution Problem", default="", options={"HIDDEN"},
                                          description="Why the distribution could not be read (set when it changes)")
-    spectrum_source: EnumProperty(name="Spectrum", default="PRESET", items=(
+    spectrum_source: EnumProperty(name="Spectrum", description="Where the light's spectral power distribution comes from",
+                                  default="PRESET", items=(
         ("PRESET", "Preset", "A named spectrum (equal energy, CIE illuminants, measured lamps)"),
         ("FILE", "CSV File", "A 'wavelength_nm, value' CSV file"),
         ("LAMP", "Lamp Preset", "The spectrum of the lamp preset")))
-    spectrum_preset: EnumProperty(name="Spectrum Preset", items=_lamp_presets)
-    spectrum_file: StringProperty(name="Spectrum CSV", subtype="FILE_PATH", options=FILE_PATH_OPTIONS)
-    power_mode: EnumProperty(name="Output", default="BLENDER", items=(
+    spectrum_preset: EnumProperty(name="Spectrum Preset", description="Named spectrum: equal energy, CIE illuminants, measured lamps",
+                                  items=_lamp_presets)
+    spectrum_file: StringProperty(name="Spectrum CSV", description="CSV file of 'wavelength_nm, relative power' rows",
+                                  subtype="FILE_PATH", options=FILE_PATH_OPTIONS)
+    power_mode: EnumProperty(name="Output", description="What sets the light's output",
+                             default="BLENDER", items=(
         ("BLENDER", "Blender power", "Blender's light Power (sun: Strength) read as radiant W (sun: W/m²)"),
         ("RADIANT", "Radiant power", "Radiant power in W (sun: irradiance in W/m²), overriding Blender's"),
         ("PHOTON", "Photon flux", "Photon flux in µmol/s (sun: µmol m⁻² s⁻¹), overriding Blender's"),
@@ -234,7 +256,8 @@ class GreenFluxLightSettings(bpy.types.PropertyGroup):
 
 
 class GreenFluxObjectSettings(bpy.types.PropertyGroup):
-    measure: EnumProperty(name="Measure", default="OBJECT", items=(
+    measure: EnumProperty(name="Measure", description="What the trace reports for this object",
+                          default="OBJECT", items=(
         ("FACE", "Per face", "Absorbed power per face (face attributes) and per object"),
         ("OBJECT", "Per object", "Absorbed power of the whole object only"),
         ("NONE", "Not at all", "The object blocks and scatters light but nothing is reported for it"),
@@ -252,7 +275,7 @@ _OWNERS = ((bpy.types.Scene, GreenFluxSceneSettings), (bpy.types.Material, Green
 def register():
     register_classes(classes)
     for owner, group in _OWNERS:
-        owner.greenflux = PointerProperty(type=group)
+        owner.greenflux = PointerProperty(type=group, description="GreenFlux settings of this data-block")
 
 
 def unregister():

@@ -139,7 +139,8 @@ class GREENFLUX_OT_trace(bpy.types.Operator):
 
     # Set by invoke before it asks about a long trace: the confirmation then runs execute(),
     # which starts the modal trace as invoke would have.
-    asked: BoolProperty(default=False, options={"HIDDEN", "SKIP_SAVE"})
+    asked: BoolProperty(description="Whether the user was asked to confirm a long trace",
+                        default=False, options={"HIDDEN", "SKIP_SAVE"})
 
     @classmethod
     def poll(cls, context):

@@ -18,7 +18,8 @@ class GREENFLUX_OT_apply_trace_preset(bpy.types.Operator):
     bl_label = "Apply Trace Preset"
     bl_options = {"REGISTER", "UNDO"}
 
-    preset: bpy.props.EnumProperty(name="Preset", items=PRESET_ITEMS, default="design")
+    preset: bpy.props.EnumProperty(name="Preset", description="Light-model settings to apply: speed against accuracy",
+                                   items=PRESET_ITEMS, default="design")
 
     @classmethod
     def poll(cls, context):

@@ -65,6 +65,26 @@ def test_unregister_leaves_nothing_and_register_again_works(blender):
     assert blender.context.scene.greenflux.photons == 1_000_000
 
 
+def test_every_greenflux_property_has_a_description(blender):
+    """Tooltips: every property of GreenFlux's property groups and operators, and the pointer on
+    each data-block, says what it is (issue 14: about 35 had none)."""
+    bpy = blender
+    missing = []
+    operator_rna = [getattr(getattr(bpy.ops, c.bl_idname.split(".")[0]), c.bl_idname.split(".")[1]).get_rna_type()
+                    for c in operators.classes]
+    for cls, rna in [(c, c.bl_rna) for c in properties.classes] + list(zip(operators.classes, operator_rna)):
+        for prop in rna.properties:
+            if prop.identifier in ("rna_type", "name") or prop.identifier.startswith("bl_"):
+                continue
+            if not prop.description.strip():
+                missing.append(f"{cls.__name__}.{prop.identifier}")
+    for owner in OWNERS:
+        if not getattr(bpy.types, owner).bl_rna.properties["greenflux"].description.strip():
+            missing.append(f"{owner}.greenflux")
+    assert not missing, missing
+    assert len([p for p in properties.GreenFluxSceneSettings.bl_rna.properties]) > 20  # the walk saw them
+
+
 def test_settings_survive_re_registering(blender):
     mat = blender.data.materials.new("leaf")
     mat.greenflux.source, mat.greenflux.reflectance = "GREY", 0.125
