@@ -54,26 +54,28 @@ def _lamp_presets(self, context):
     return _ENUM_ITEMS["lamp"]
 
 
-def _library_items(key, names, default, description):
+def _library_items(key, labels, default, description):
     """Enum items of a preset library, numbered by a hash of the name (module docstring); number 0,
-    what a new ID reads, is the library's ``default`` (or its first preset if it has none)."""
+    what a new ID reads, is the library's ``default`` (or its first preset if it has none).
+    ``labels()`` gives name → (label, description) from the presets' metadata
+    (core/preset_labels.py): menus show the label, tooltips the preset's description."""
     if key not in _ENUM_ITEMS:
-        found = list(names())
-        zero = default if default in found else (found[0] if found else None)
-        _ENUM_ITEMS[key] = [(n, n, description, "NONE", 0 if n == zero else zlib.crc32(n.encode()) & 0x7FFFFFFF)
-                            for n in found]
+        found = labels()
+        zero = default if default in found else (next(iter(found)) if found else None)
+        _ENUM_ITEMS[key] = [(n, label or n, text or description, "NONE", 0 if n == zero else zlib.crc32(n.encode()) & 0x7FFFFFFF)
+                            for n, (label, text) in found.items()]
     return _ENUM_ITEMS[key]
 
 
 def _luminaire_presets(self, context):
-    from .bridge.luminaires import luminaire_preset_names
-    return _library_items("luminaire", luminaire_preset_names, "led_white_toplight",
+    from .bridge.luminaires import luminaire_preset_labels
+    return _library_items("luminaire", luminaire_preset_labels, "led_white_toplight",
                           "Luminaire of the GreenFlux lamp library")
 
 
 def _leaf_presets(self, context):
-    from .core.optics.leaf_presets import leaf_presets
-    return _library_items("leaf", leaf_presets, "generic_c3", "PROSPECT-D leaf of the GreenFlux leaf library")
+    from .core.optics.leaf_presets import leaf_preset_labels
+    return _library_items("leaf", leaf_preset_labels, "generic_c3", "PROSPECT-D leaf of the GreenFlux leaf library")
 
 
 def _distribution_changed(self, context):

@@ -23,16 +23,14 @@ from ..core.light.photometry_files import read_photometry
 from . import ExportError
 
 
-def luminaire_preset_names() -> list[str]:
-    """Names of the lamp library's luminaires (core.light.lamp_presets), or none while it is missing."""
+def luminaire_preset_labels() -> dict[str, tuple[str, str]]:
+    """Name → (label, description) of the lamp library's luminaires, for menus (none while the
+    library is missing or unreadable)."""
     try:
-        from ..core.light.lamp_presets import lamp_presets
-    except ImportError:
-        return []
-    try:
-        return list(lamp_presets(kind="luminaire"))
-    except InputError:
-        return []
+        from ..core.light.lamp_presets import lamp_preset_labels
+        return lamp_preset_labels(kind="luminaire")
+    except (ImportError, InputError):
+        return {}
 
 
 def luminaire_preset(name, owner):

@@ -91,7 +91,11 @@ def refresh_distribution(light, chart=True):
     if photometry is None:
         remove_preview(light)
     else:
-        _attach(light, "LIGHT", lambda path: write_polar_chart(path, photometry, photometry.name))
+        title = photometry.name
+        if key[0] == "PRESET":  # the preset's menu label, not its file name (core/preset_labels.py)
+            from .luminaires import luminaire_preset_labels
+            title = luminaire_preset_labels().get(key[1], (title, ""))[0]
+        _attach(light, "LIGHT", lambda path: write_polar_chart(path, photometry, title))
 
 
 def distribution_changed(light):

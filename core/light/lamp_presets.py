@@ -31,6 +31,7 @@ import numpy as np
 
 from ..daylight.daylight_spectra import DAYLIGHT_SPECTRA, daylight_spectrum
 from ..errors import InputError
+from ..preset_labels import lamp_label
 from .lamp_output import OUTPUT_FIELDS, luminous_efficacy_lm_w, ppf_per_watt_umol_j
 from .photometric_lamp import PhotometricLamp
 from .photometry import Photometry, is_file
@@ -118,6 +119,14 @@ def lamp_presets(kind=None, directory=None) -> list[str]:
     if kind is None:
         return names
     return [n for n in names if _read_json(root / n / "preset.json").get("kind") == kind]
+
+
+def lamp_preset_labels(kind=None, directory=None) -> dict[str, tuple[str, str]]:
+    """Name → (label, description) of the presets of ``kind`` (as :func:`lamp_presets`), from each
+    ``preset.json`` alone (core/preset_labels.py): for menus, without reading spectra or tables."""
+    root = Path(directory) if directory is not None else LAMP_PRESETS_DIR
+    docs = {n: _read_json(root / n / "preset.json") for n in lamp_presets(kind, root)}
+    return {n: (lamp_label(doc), str(doc.get("description", ""))) for n, doc in docs.items()}
 
 
 def lamp_preset(name: str, directory=None) -> LampPreset:

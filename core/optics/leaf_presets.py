@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import InputError
+from ..preset_labels import leaf_label
 from .material import Material
 from .prospect import DEFAULT_ALPHA_DEG, LeafOptics, ProspectParameters, prospect_d
 
@@ -54,6 +55,21 @@ def leaf_presets(directory=None) -> list[str]:
     """Names of the leaf presets in ``directory`` (the shipped library by default), sorted."""
     directory = Path(directory) if directory is not None else LEAF_PRESETS_DIR
     return sorted(p.stem for p in directory.glob("*.json"))
+
+
+def leaf_preset_labels(directory=None) -> dict[str, tuple[str, str]]:
+    """Name → (label, description) of the leaf presets (core/preset_labels.py), for menus; a file
+    that cannot be read is labelled by its name (the error comes when it is chosen)."""
+    directory = Path(directory) if directory is not None else LEAF_PRESETS_DIR
+    out = {}
+    for name in leaf_presets(directory):
+        try:
+            doc = json.loads((directory / f"{name}.json").read_text(encoding="utf-8"))
+        except (OSError, UnicodeDecodeError, ValueError, RecursionError):
+            doc = {}
+        doc = doc if isinstance(doc, dict) else {}
+        out[name] = (leaf_label({**doc, "name": name}), str(doc.get("description", "")))
+    return out
 
 
 def leaf_preset(name: str, directory=None) -> LeafPreset:

@@ -85,6 +85,29 @@ def test_every_greenflux_property_has_a_description(blender):
     assert len([p for p in properties.GreenFluxSceneSettings.bl_rna.properties]) > 20  # the walk saw them
 
 
+def test_preset_menus_show_labels_and_store_names(blender):
+    """Lamp and leaf preset menus show human labels with the preset's description as tooltip
+    (issue 14: `led_red_blue_toplight`, `generic_c3` were shown); the .blend stores the name."""
+    bpy = blender
+    light = bpy.data.lights.new("labelled", "POINT")
+    material = bpy.data.materials.new("labelled")
+    try:
+        light.greenflux.lamp_preset = "led_red_blue_toplight"
+        material.greenflux.leaf_preset = "tomato"
+        assert light.greenflux.lamp_preset == "led_red_blue_toplight"
+        label = bpy.types.UILayout.enum_item_name(light.greenflux, "lamp_preset", "led_red_blue_toplight")
+        assert label == "Red/blue LED toplight, 3.0 µmol/J"
+        tip = bpy.types.UILayout.enum_item_description(light.greenflux, "lamp_preset", "led_red_blue_toplight")
+        assert tip.startswith("Red/blue LED toplight (450 + 660 nm")
+        assert bpy.types.UILayout.enum_item_name(material.greenflux, "leaf_preset", "tomato") == \
+            "Tomato (Solanum lycopersicum L.)"
+        assert bpy.types.UILayout.enum_item_name(material.greenflux, "leaf_preset", "generic_c3") == \
+            "Generic green C3 leaf"
+    finally:
+        bpy.data.lights.remove(light)
+        bpy.data.materials.remove(material)
+
+
 def test_settings_survive_re_registering(blender):
     mat = blender.data.materials.new("leaf")
     mat.greenflux.source, mat.greenflux.reflectance = "GREY", 0.125
