@@ -5,7 +5,9 @@ stays responsive; the status bar shows progress, the current error and the time 
 cancels (nothing is written). A trace that the last one's speed projects above a few minutes
 (bridge.trace_outlook) asks first; one that turns out long once it runs says so in a warning.
 In background mode and from scripts ``bpy.ops.greenflux.trace()`` runs to completion without
-asking. Nothing in the .blend changes until the trace has finished.
+asking; in background mode it prints a progress line (percent, current error, time left) to
+stdout at most every ``PROGRESS_EVERY_S`` seconds. Nothing in the .blend changes until the trace
+has finished.
 """
 
 from __future__ import annotations
@@ -27,6 +29,7 @@ from ..gpu.tracer import make_job
 
 TIMER_STEP_S = 0.05
 BATCH_BUDGET_S = 0.1
+PROGRESS_EVERY_S = 5.0  # background mode: at most one progress line this often
 # Engine failures worth a report: bad input or a trace too large for memory, no GL context
 # (GreenFluxError), and the tracer's own RuntimeError for an open energy ledger (its message
 # says what to change).
@@ -59,6 +62,19 @@ class TraceRun:
     @property
     def done(self) -> bool:
         return self.job.done
+
+    def run_to_end(self, print_progress: bool):
+        """All the batches; with ``print_progress`` (background mode) a :meth:`status_text` line on
+        stdout once ``PROGRESS_EVERY_S`` have passed since the start or the last line."""
+        if not print_progress:
+            self.step()
+            return
+        last = time.perf_counter()
+        while not self.job.done:
+            self.step(BATCH_BUDGET_S)
+            if not self.job.done and time.perf_counter() - last >= PROGRESS_EVERY_S:
+                print(self.status_text(), flush=True)
+                last = time.perf_counter()
 
     def step(self, budget_s: float | None = None):
         """Run batches until the trace is done or ``budget_s`` seconds have passed (at least one)."""
@@ -182,7 +198,7 @@ class GREENFLUX_OT_trace(bpy.types.Operator):
             return {"CANCELLED"}
         self._report_export_warnings(run)
         try:
-            run.step()
+            run.run_to_end(print_progress=bpy.app.background)
         except ENGINE_ERRORS as exc:
             run.cancel()
             self.report({"ERROR"}, f"GreenFlux: {exc}")

@@ -281,6 +281,26 @@ def test_trace_operator_polls_and_show_needs_a_result(blender):
         GREENFLUX_OT_trace._running = False
 
 
+def test_a_background_trace_prints_progress_lines(blender, monkeypatch, capsys):
+    """Background mode (as `blender --background` and the PyPI bpy run): progress lines on stdout
+    (issue 14: a 22 s trace printed nothing), here one after every batch."""
+    from greenflux.operators import trace as trace_operator
+    bpy = blender
+    assert bpy.app.background
+    monkeypatch.setattr(trace_operator, "PROGRESS_EVERY_S", 0.0)
+    monkeypatch.setattr(trace_operator, "BATCH_BUDGET_S", 0.0)  # one batch per step
+    bpy.context.scene.greenflux.photons = 200_000
+    bpy.context.scene.greenflux.batches = 8
+    _black_plane(bpy)
+    _point_light(bpy)
+    assert bpy.ops.greenflux.trace() == {"FINISHED"}
+    lines = [line for line in capsys.readouterr().out.splitlines() if line.startswith("GreenFlux: ")]
+    assert lines, "no progress line"
+    assert all(re.fullmatch(r"GreenFlux: \d+ % · error (\S+ %|–) · ETA \S+( s| min)?", line) for line in lines), lines
+    percents = [int(line.split()[1]) for line in lines]
+    assert percents == sorted(percents) and percents[-1] < 100 and len(lines) == 7  # 8 batches, the last silent
+
+
 def test_invoke_in_background_runs_to_completion(blender):
     bpy = blender
     bpy.context.scene.greenflux.photons = 10_000
