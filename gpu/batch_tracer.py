@@ -15,8 +15,10 @@ import numpy as np
 
 from . import estimate
 from .buffer_textures import geometry_reads, geometry_textures
+from .contract import BINDING
 from .dispatch_pacing import DispatchPacer
 from .persistent_lanes import lane_groups
+from .photon_resume import HEADER_WORDS
 from .programs import program_for
 from .trace_plan import WORKGROUP_SIZE, TracePlan
 
@@ -71,7 +73,6 @@ class BatchTracer:
         program["u_seed_lo"], program["u_seed_hi"] = settings.seed & 0xFFFFFFFF, settings.seed >> 32
         self.resume_passes = 0  # passes that resumed suspended photons (gpu/photon_resume.py)
         if self.resume:
-            from .photon_resume import HEADER_WORDS
             program["u_resume_pass"], program["u_resume_out"] = 0, HEADER_WORDS
 
     def _warm_up(self):
@@ -89,8 +90,6 @@ class BatchTracer:
     def _resume_suspended(self, n: int):
         """Passes that resume the photons the dispatch just run suspended, until none is left
         (gpu/photon_resume.py). Each pass reads the area the last one wrote and writes the other."""
-        from .contract import BINDING
-        from .photon_resume import HEADER_WORDS
         plan, program, buffer = self.plan, self.program, self._inputs[BINDING.RESUME]
         areas = (HEADER_WORDS, HEADER_WORDS + plan.resume_capacity * plan.resume_record_words)
         written, passes = 0, 0

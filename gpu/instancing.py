@@ -141,6 +141,7 @@ class PackedInstancedGeometry:
         self.instance_count = len(records)
         self.triangle_count = len(self.triangles)
         self.bvh_depth = max(p.depth for p in prototypes)
+        self.bvh_width = 2  # prototypes and the top level share the binary node layout
         self.top_depth = top.depth()
 
     @property

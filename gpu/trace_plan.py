@@ -57,6 +57,7 @@ class TracePlan:
             self.tally_sizes[BINDING.TRAVERSAL_TALLY] = 2
         self.plant_weights = plant_weights(settings.wavelengths)
         self.inputs = self._packed_inputs()
+        self.resume_capacity = self.resume_record_words = 0  # suspend_photons_for sets them
 
     def suspend_photons_for(self, device: str):
         """On a ``device`` with a loop limit (or with ``GREENFLUX_RESUME_SEGMENTS`` set), suspend
@@ -133,7 +134,7 @@ def _pack_lamps(scene: Scene, bounds, origin, groups) -> tuple[np.ndarray, np.nd
 def _defines(scene, geometry, spectra, settings, sensors=None) -> dict:
     """The ``#define``s the trace shader is compiled with for this scene and these settings."""
     kinds = {lamp.kind for lamp in scene.lamps}
-    wide = getattr(geometry, "bvh_width", 2) == 4  # flat scenes (instanced ones stay binary)
+    wide = geometry.bvh_width == 4  # flat scenes only: instanced ones stay binary
     soft = any(getattr(lamp, "soft_edge", 0.0) > 0.0 for lamp in scene.lamps)
     return {
         "WORKGROUP_SIZE": WORKGROUP_SIZE,

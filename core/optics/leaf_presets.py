@@ -59,16 +59,16 @@ def leaf_presets(directory=None) -> list[str]:
 
 def leaf_preset_labels(directory=None) -> dict[str, tuple[str, str]]:
     """Name → (label, description) of the leaf presets (core/preset_labels.py), for menus; a file
-    that cannot be read is labelled by its name (the error comes when it is chosen)."""
-    directory = Path(directory) if directory is not None else LEAF_PRESETS_DIR
+    that does not load is labelled by its name (its error comes when it is chosen)."""
     out = {}
     for name in leaf_presets(directory):
         try:
-            doc = json.loads((directory / f"{name}.json").read_text(encoding="utf-8"))
-        except (OSError, UnicodeDecodeError, ValueError, RecursionError):
-            doc = {}
-        doc = doc if isinstance(doc, dict) else {}
-        out[name] = (leaf_label({**doc, "name": name}), str(doc.get("description", "")))
+            leaf = leaf_preset(name, directory)
+        except InputError:
+            out[name] = (name, "")
+            continue
+        out[name] = (leaf_label({"name": name, "species": leaf.species, "description": leaf.description}),
+                     leaf.description)
     return out
 
 

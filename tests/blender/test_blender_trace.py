@@ -14,7 +14,8 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from blender_helpers import add_object as _add_object, grid_mesh as _grid_mesh
+from blender_helpers import add_object as _add_object, face_attribute as _face_attribute, \
+    grid_mesh as _grid_mesh, polygon_areas as _polygon_areas
 from greenflux.core.geometry.triangles import triangle_solid_angle_sr
 from greenflux.core.spectra.units import umol_per_joule
 
@@ -54,20 +55,6 @@ def _blue_lamp_csv(tmp_path):
     path = tmp_path / "blue_lamp.csv"
     path.write_text("# relative spectral power\nwavelength_nm,value\n350,1\n450,1\n")
     return path
-
-
-def _face_attribute(mesh, name):
-    attr = mesh.attributes[name]
-    assert (attr.domain, attr.data_type) == ("FACE", "FLOAT")
-    values = np.empty(len(mesh.polygons), dtype=np.float32)
-    attr.data.foreach_get("value", values)
-    return values.astype(np.float64)
-
-
-def _polygon_areas(mesh):
-    area = np.empty(len(mesh.polygons))
-    mesh.polygons.foreach_get("area", area)
-    return area
 
 
 def _traced_scene(bpy, tmp_path):
