@@ -10,6 +10,10 @@ from .errors import InputError
 from .spectra.spectrum import SpectralGrid
 
 SPECTRAL_STRATEGIES = ("auto", "full", "sampled")
+# How sensors get their direct light (gpu/sensor_direct.py): from the photons that cross them, or
+# from shadow rays to points of each cell (the photons then bring the indirect light only).
+SENSOR_DIRECT = ("photons", "shadow_rays")
+MAX_SENSOR_POINTS = 1 << 16
 # A batch's 64-bit tallies hold 2^64 units = 2^32 photons' full power; at 2^26 photons a batch keeps
 # 64× headroom for the power gained by reweighting and roulette (a closure check catches the rest).
 MAX_BATCH_PHOTONS = 1 << 26
@@ -85,6 +89,12 @@ class TraceSettings:
     stratified: emission directions (or places on area lamps and the sun) from a Sobol' (0,2)-sequence
         Owen-scrambled anew per batch instead of independent random numbers: unbiased, and lower
         variance where direct light matters (see the README's measurement).
+    sensor_direct: "photons" (sensors count every photon that crosses them) or "shadow_rays"
+        (their direct light from shadow rays to ``sensor_points`` stratified points of each
+        sensor triangle per lamp and batch, the photons' only after they scatter; unbiased, and
+        faster to a given error where direct light dominates: see PERFORMANCE.md).
+    sensor_points: points per sensor triangle and batch for ``sensor_direct="shadow_rays"``
+        (a power of two keeps the Sobol' points stratified).
     """
 
     photons: int | None = None
@@ -100,6 +110,8 @@ class TraceSettings:
     time_limit: float | None = None
     target: str | tuple = "objects"
     stratified: bool = True
+    sensor_direct: str = "photons"
+    sensor_points: int = 16
     batches: int = field(init=False)
     min_batches: int = field(init=False)
 
@@ -166,6 +178,9 @@ def _checked(s: TraceSettings) -> dict:
     out["batches"], out["min_batches"] = _planned_batches(out["photons"], out["batches_asked"], progressive)
     if not isinstance(s.stratified, bool):
         raise InputError(f"stratified must be True or False, got {s.stratified!r}")
+    if s.sensor_direct not in SENSOR_DIRECT:
+        raise InputError(f"sensor_direct must be one of {SENSOR_DIRECT}, got {s.sensor_direct!r}")
+    out["sensor_points"] = _int("sensor_points", s.sensor_points, 1, MAX_SENSOR_POINTS)
     return out
 
 

@@ -13,7 +13,7 @@ import time
 
 import numpy as np
 
-from . import estimate
+from . import estimate, sensor_direct
 from .buffer_textures import geometry_reads, geometry_textures
 from .contract import BINDING
 from .dispatch_pacing import DispatchPacer
@@ -55,6 +55,8 @@ class BatchTracer:
         t_compile = time.perf_counter()
         try:
             self.program = program = program_for(ctx, "trace.comp", plan.features)
+            # Sensors' direct light by shadow rays: a second program over the same buffers.
+            self.direct = program_for(ctx, "sensor_direct.comp", plan.features) if plan.sensor_direct_rays else None
         except Exception:  # nothing stays allocated after a failed compile
             self.release()
             raise
@@ -74,6 +76,17 @@ class BatchTracer:
         self.resume_passes = 0  # passes that resumed suspended photons (gpu/photon_resume.py)
         if self.resume:
             program["u_resume_pass"], program["u_resume_out"] = 0, HEADER_WORDS
+        if self.direct is not None:
+            direct = self.direct
+            direct["u_points"] = settings.sensor_points
+            direct["u_seed_lo"], direct["u_seed_hi"] = settings.seed & 0xFFFFFFFF, settings.seed >> 32
+            # used only where shadow rays may go through covers (else compiled out)
+            for name, value in (("u_max_depth", settings.max_depth), ("u_ray_offset", plan.geometry.ray_offset_m),
+                                ("u_optics_params_base", plan.spectra.optics_base)):
+                if name in direct:
+                    direct[name] = value
+            self.direct_invocations = sensor_direct.invocations(plan.sensors.triangle_count, settings.sensor_points,
+                                                                len(plan.scene.lamps))
 
     def _warm_up(self):
         """One empty dispatch (``u_photons`` = 0: every invocation returns at once) with the trace's
@@ -107,6 +120,21 @@ class BatchTracer:
             program.run(group_x=(suspended + WORKGROUP_SIZE - 1) // WORKGROUP_SIZE)
         program["u_resume_pass"], program["u_resume_out"] = 0, areas[0]
         self.resume_passes += passes
+
+    def _add_direct_light(self, batch: int, batch_photons: int):
+        """The sensors' direct light of batch ``batch`` by shadow rays (gpu/sensor_direct.py), added
+        to its sensor tallies; its samples, like its photons, depend on the batch index only."""
+        direct, total = self.direct, self.direct_invocations
+        direct["u_batch_photons"] = batch_photons
+        direct["u_scramble"] = _scramble_key(self.plan.settings.seed ^ 0x5AD0A5E7, batch)
+        per_dispatch = 65_535 * WORKGROUP_SIZE  # GL's guaranteed workgroups per dimension
+        self.ctx.memory_barrier()
+        for start in range(0, total, per_dispatch):
+            n = min(per_dispatch, total - start)
+            first = batch * total + start
+            direct["u_invocations"], direct["u_offset"] = n, start
+            direct["u_first_lo"], direct["u_first_hi"] = first & 0xFFFFFFFF, first >> 32
+            direct.run(group_x=(n + WORKGROUP_SIZE - 1) // WORKGROUP_SIZE)
 
     def _bind(self):
         for binding, buf in {**self._inputs, **self._tallies}.items():
@@ -156,6 +184,8 @@ class BatchTracer:
                     if progress is not None:  # finished dispatches: the speed so far is real
                         progress(done + n, time.perf_counter() - t_batch)
                 done += n
+            if self.direct is not None:
+                self._add_direct_light(batch, batch_photons)
             error = self.ctx.error
             if error != "GL_NO_ERROR":  # a failed dispatch traces nothing: never return its tallies
                 raise RuntimeError(f"a dispatch of batch {batch} failed on {self.device}: {error}")

@@ -61,6 +61,7 @@ BINDING = Table("BINDING_", {
     "INSTANCES": 14,         # shaders/instances.glsl: instance records (INSTANCE_VEC4S each)
     "TRAVERSAL_TALLY": 15,   # shaders/tally.glsl: node visits, triangle tests (COUNT_TRAVERSAL)
     "RESUME": 16,            # shaders/trace.comp: suspended photons (RESUME_SEGMENTS, gpu/photon_resume.py)
+    "DIRECT_LIGHT": 17,      # shaders/lamp_toward.glsl: lamps' normalisers and units (gpu/sensor_direct.py)
 })
 
 # Texture units of the storage buffers that are also read as buffer textures (samplerBuffer,

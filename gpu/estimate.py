@@ -43,7 +43,7 @@ MEMORY_COMPONENTS = {"bvh_nodes": (BINDING.BVH_NODES,), "triangles": (BINDING.TR
                      "triangle_info": (BINDING.TRI_INFO, BINDING.TRI_MATERIAL),
                      "lamps": (BINDING.LAMPS, BINDING.LAMP_CDF, BINDING.DIRECTION_TABLES),
                      "optics": (BINDING.OPTICS,), "spectral_tables": (BINDING.SPECTRAL_TABLE,),
-                     "sensors": (BINDING.SENSOR_GEOMETRY,), "instances": (BINDING.INSTANCES,),
+                     "sensors": (BINDING.SENSOR_GEOMETRY, BINDING.DIRECT_LIGHT), "instances": (BINDING.INSTANCES,),
                      "resume": (BINDING.RESUME,)}
 TALLY_COMPONENTS = {"object_tallies": BINDING.OBJECT_TALLY, "face_tallies": BINDING.FACE_TALLY,
                     "ledger": BINDING.LEDGER_TALLY, "sensor_tallies": BINDING.SENSOR_TALLY}

@@ -27,7 +27,7 @@ from .mesa_runtime import has_loop_limit
 
 RESUME_SEGMENTS_ENV = "GREENFLUX_RESUME_SEGMENTS"
 HEADER_WORDS = 4               # the suspended count, padded to 16 bytes
-STATE_WORDS = 16               # o (3), d (3), depth, skip_tri, skip_inst, channel, rng (4), 2 spare
+STATE_WORDS = 16               # o (3), d (3), depth, skip_tri, skip_inst, channel, rng (4), direct flag, 1 spare
 AREA_BYTES = 8 << 20           # each of the two record areas: at most 8 MiB (less for small traces)
 LOOP_LIMIT = 65_535            # llvmpipe's per-invocation loop iterations (Mesa < 25)
 # Loop iterations per segment, by the shader's structure: about 60 for the traversal of a scene

@@ -17,7 +17,7 @@ from ..core.errors import InputError
 from ..core.geometry.scene import Scene
 from ..core.results.result_plant import plant_weights
 from ..core.settings import TraceSettings
-from . import estimate, photon_resume
+from . import estimate, photon_resume, sensor_direct
 from .contract import BINDING, RECORD_VEC4S, lamp_features, lamp_kind, ledger_slots
 from .instancing import PackedInstancedGeometry
 from .packing import PackedGeometry, PackedSensors, SpectralTables, wide_depth
@@ -43,6 +43,8 @@ class TracePlan:
         self.sensors = PackedSensors(scene, geometry.origin) if scene.sensors else None
         self.spectra = spectra = SpectralTables(scene, settings.wavelengths, settings.spectral, geometry.bounds,
                                                 geometry.materials)
+        # Sensors' direct light by shadow rays (gpu/sensor_direct.py), where there are sensors.
+        self.sensor_direct_rays = self.sensors is not None and settings.sensor_direct == "shadow_rays"
         self.batch_sizes = settings.batch_sizes()
         # Each batch's first global photon index: a batch traces the same photons in any process.
         self.first_photon = list(itertools.accumulate(self.batch_sizes[:-1], initial=0))
@@ -86,6 +88,8 @@ class TracePlan:
         }
         if self.sensors is not None:
             inputs[BINDING.SENSOR_GEOMETRY] = self.sensors.data
+        if self.sensor_direct_rays:
+            inputs[BINDING.DIRECT_LIGHT] = sensor_direct.direct_light_buffer(scene, geometry.bounds, spectra)
         if scene.instances:
             inputs[BINDING.INSTANCES] = geometry.instances
         if spectra.strategy == "full":
@@ -155,6 +159,7 @@ def _defines(scene, geometry, spectra, settings, sensors=None) -> dict:
         "HAS_INSTANCES": bool(scene.instances),
         **({"TOP_STACK_SIZE": max(8, geometry.top_depth + 2)} if scene.instances else {}),
         "HAS_SENSORS": bool(scene.sensors),
+        "SENSOR_DIRECT_RAYS": sensors is not None and settings.sensor_direct == "shadow_rays",
         **{k: v for k, v in spectra.material_features.items() if k != "HAS_TRANSMISSION"},
     } | ({} if sensors is None else {"SENSOR_TRI_BASE": sensors.triangle_base,
                                      "SENSOR_STACK_SIZE": max(8, sensors.bvh_depth + 2)})

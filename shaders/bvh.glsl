@@ -127,8 +127,9 @@ bool slab(vec3 bmin, vec3 bmax, vec3 o, vec3 inv_d, float t_max, out float t_nea
 // network: the nearest is visited next, the others pushed. Half the visits of the binary tree,
 // but on llvmpipe no faster (PERFORMANCE.md): binary nodes are the default.
 #define WIDE_EXCHANGE(ta, ca, tb, cb) if (tb < ta) { float t_ = ta; ta = tb; tb = t_; int c_ = ca; ca = cb; cb = c_; }
-Hit trace_closest(vec3 o, vec3 d, int skip_tri) {
-    Hit hit; hit.t = 3.0e38; hit.tri = -1; hit.u = 0.0; hit.v = 0.0; hit.inst = -1;
+// The nearest hit closer than t_max (hit.tri = -1: none); shadow rays ask for one before a point.
+Hit trace_nearer(vec3 o, vec3 d, int skip_tri, float t_max) {
+    Hit hit; hit.t = t_max; hit.tri = -1; hit.u = 0.0; hit.v = 0.0; hit.inst = -1;
     vec3 inv_d = safe_inverse(d);
     int stack[STACK_SIZE];  // set from the tree depth: one push per binary level, three per wide one
     int sp = 0;
@@ -181,3 +182,5 @@ Hit trace_closest(vec3 o, vec3 d, int skip_tri) {
     }
     return hit;
 }
+
+Hit trace_closest(vec3 o, vec3 d, int skip_tri) { return trace_nearer(o, d, skip_tri, 3.0e38); }

@@ -24,8 +24,8 @@ layout(std430, binding = BINDING_INSTANCES) readonly buffer Instances { vec4 ins
 // the exit mark comes off the stack. Every turn is one node visit of either level, so the 8 lanes
 // of a llvmpipe vector (or a GPU warp) stay busy when some are between instances and others inside
 // one (a nested loop per instance made the lanes wait for each other: PERFORMANCE.md).
-Hit trace_closest_instanced(vec3 o, vec3 d, int skip_tri, int skip_inst) {
-    Hit hit; hit.t = 3.0e38; hit.tri = -1; hit.u = 0.0; hit.v = 0.0; hit.inst = -1;
+Hit trace_nearer_instanced(vec3 o, vec3 d, int skip_tri, int skip_inst, float t_max) {
+    Hit hit; hit.t = t_max; hit.tri = -1; hit.u = 0.0; hit.v = 0.0; hit.inst = -1;
     vec3 inv_world = safe_inverse(d);
     vec3 ro = o, rd = d, rinv = inv_world;     // the ray in the frame of the level walked now
     int node_base = 0, tri_base = 0, inst = -1, skip = -1;
@@ -91,6 +91,10 @@ Hit trace_closest_instanced(vec3 o, vec3 d, int skip_tri, int skip_inst) {
         BVH_NEXT(hl, hr, tl, tr, left, right, node, stack, sp);
     }
     return hit;
+}
+
+Hit trace_closest_instanced(vec3 o, vec3 d, int skip_tri, int skip_inst) {
+    return trace_nearer_instanced(o, d, skip_tri, skip_inst, 3.0e38);
 }
 
 // The hit triangle in world coordinates (recentred), its normal (front as the prototype's,

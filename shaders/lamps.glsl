@@ -55,6 +55,29 @@ vec3 cosine_direction(vec3 n, float u1, float u2) {
     return normalize(t * (r * cos(phi)) + s * (r * sin(phi)) + n * sqrt(max(0.0, 1.0 - u1)));
 }
 
+// The point of the disc (centre c, radius vectors u, v) at square point q: Shirley & Chiu (1997)
+// concentric map, area-preserving.
+vec3 disc_point(vec3 c, vec3 u, vec3 v, vec2 q) {
+    float a = 2.0 * q.x - 1.0, b = 2.0 * q.y - 1.0;
+    float r, phi;
+    if (a == 0.0 && b == 0.0) { r = 0.0; phi = 0.0; }
+    else if (abs(a) > abs(b)) { r = a; phi = (TWO_PI / 8.0) * (b / a); }
+    else { r = b; phi = TWO_PI / 4.0 - (TWO_PI / 8.0) * (a / b); }
+    return c + u * (r * cos(phi)) + v * (r * sin(phi));
+}
+
+// A point of a photometric lamp's flat luminous opening (h: half length, half width, kind 1
+// rect / 2 ellipse; kind 0: the lamp's centre) from two uniform numbers.
+vec3 opening_point(vec3 centre, vec3 u, vec3 v, vec3 h, vec2 r) {
+    if (h.z < 0.5) return centre;
+    vec2 q = 2.0 * r - 1.0;
+    if (h.z > 1.5) {  // uniform on the ellipse: radius sqrt(u), angle uniform
+        float rad = sqrt(r.x), phi = TWO_PI * r.y;
+        q = vec2(rad * cos(phi), rad * sin(phi));
+    }
+    return centre + u * (q.x * h.x) + v * (q.y * h.y);
+}
+
 // ``first``: the two uniform numbers of the emission's first two dimensions (direction, or place
 // on an area or sun lamp): a stratified point (STRATIFIED) or two independent random numbers.
 void emit_photon(uint l, vec2 first, inout Rng rng, out vec3 origin, out vec3 dir) {
@@ -93,13 +116,7 @@ void emit_photon(uint l, vec2 first, inout Rng rng, out vec3 origin, out vec3 di
 #endif
 #if HAS_DISC
     if (kind == LAMP_DISC) {
-        // Shirley & Chiu (1997) concentric map of the square onto the disc.
-        float a = 2.0 * first.x - 1.0, b = 2.0 * first.y - 1.0;
-        float r, phi;
-        if (a == 0.0 && b == 0.0) { r = 0.0; phi = 0.0; }
-        else if (abs(a) > abs(b)) { r = a; phi = (TWO_PI / 8.0) * (b / a); }
-        else { r = b; phi = TWO_PI / 4.0 - (TWO_PI / 8.0) * (a / b); }
-        origin = p0.xyz + p2.xyz * (r * cos(phi)) + p3.xyz * (r * sin(phi));
+        origin = disc_point(p0.xyz, p2.xyz, p3.xyz, first);
     }
 #endif
 #if HAS_RECT || HAS_DISC
@@ -119,12 +136,8 @@ void emit_photon(uint l, vec2 first, inout Rng rng, out vec3 origin, out vec3 di
     if (kind == LAMP_PHOTOMETRIC) {  // a flat luminous opening: (half length, half width, kind 1 rect / 2 disc)
         vec3 h = lamps[LAMP_STRIDE * l + 5u].xyz;
         if (h.z > 0.5) {
-            vec2 q = vec2(2.0 * rng_float(rng) - 1.0, 2.0 * rng_float(rng) - 1.0);
-            if (h.z > 1.5) {  // uniform on the ellipse: r = sqrt(u), angle uniform
-                float r = sqrt(0.5 * (q.x + 1.0)), phi = TWO_PI * 0.5 * (q.y + 1.0);
-                q = vec2(r * cos(phi), r * sin(phi));
-            }
-            origin = p0.xyz + p2.xyz * (q.x * h.x) + p3.xyz * (q.y * h.y);
+            float r1 = rng_float(rng);
+            origin = opening_point(p0.xyz, p2.xyz, p3.xyz, h, vec2(r1, rng_float(rng)));
         }
     }
 #endif

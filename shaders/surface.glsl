@@ -53,6 +53,22 @@ uint pick_channel(uint lamp, float u) {
 }
 #endif
 
+uniform float u_ray_offset;    // m, least origin offset off a surface after scattering
+
+float max_abs(vec3 x) { return max(max(abs(x.x), abs(x.y)), abs(x.z)); }
+
+// Where a scattered ray starts: the hit point rebuilt from the barycentrics (its distance to the
+// triangle's plane then has a float32 error of a few ulps of |v0| + |e1| + |e2|, whatever the ray's
+// length), pushed off along the normal by 8 such ulps (2^-20), after Wächter & Binder (2019),
+// "A Fast and Robust Method for Avoiding Self-Intersection", Ray Tracing Gems ch. 6. The offset
+// follows the local coordinate magnitude, not the scene size: mm detail in a km scene survives.
+vec3 scatter_origin(Hit hit, vec3 v0, vec3 e1, vec3 e2, vec3 n_out) {
+    vec3 p = v0 + e1 * hit.u + e2 * hit.v;
+    float offset = max(u_ray_offset, (max_abs(v0) + max_abs(e1) + max_abs(e2)) * (1.0 / 1048576.0));
+    return p + n_out * offset;
+}
+
+
 void deposit(uvec2 info, uint channel, uint64_t absorbed) {
     TALLY_ADD(object_tally, info.x * uint(N_CHANNELS) + channel, absorbed);
 #if HAS_FACE_TALLY

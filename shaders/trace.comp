@@ -37,6 +37,12 @@
 #ifndef COUNT_TRAVERSAL
 #define COUNT_TRAVERSAL 0
 #endif
+// SENSOR_DIRECT_RAYS: the sensors' direct light comes from shadow rays (shaders/sensor_direct.comp),
+// so a photon crosses sensors unrecorded while it is still on the line it was emitted along
+// (straight through covers included); once it has scattered, what it carries is indirect light.
+#ifndef SENSOR_DIRECT_RAYS
+#define SENSOR_DIRECT_RAYS 0
+#endif
 
 #include "rng.glsl"
 #include "tally.glsl"
@@ -50,22 +56,10 @@ uniform uint u_first_hi;
 uniform uint u_seed_lo;
 uniform uint u_seed_hi;
 uniform int u_max_depth;       // surface interactions per photon
-uniform float u_ray_offset;    // m, least origin offset off a surface after scattering
 uniform float u_min_power;     // fraction of initial power below which a photon is cut (USE_MIN_POWER)
 uniform float u_roulette;      // fraction of initial power below which roulette plays (USE_ROULETTE)
 uniform uint u_batch_offset;   // index of this dispatch's first photon within its batch (STRATIFIED)
 uniform uvec2 u_scramble;      // the batch's Owen-scramble seeds (STRATIFIED)
-
-const float UNIT = 4294967296.0;  // fixed-point units per photon power
-
-// Stochastic rounding keeps small deposits unbiased; the result never exceeds what is left. The
-// product is formed in double: in float32 a remainder above 2^24 units has an ulp above one unit,
-// so the random offset would be rounded away (round-to-nearest, bias up to 2^-24 of the deposit).
-uint64_t portion(uint64_t remaining, float fraction, inout Rng rng) {
-    if (fraction >= 1.0) return remaining;  // black: float rounding must not leave a remainder
-    uint64_t q = uint64_t(max(0.0LF, double(remaining) * double(fraction) + double(rng_float(rng))));
-    return min(q, remaining);
-}
 
 #include "surface.glsl"
 #if HAS_INSTANCES
@@ -74,20 +68,6 @@ uint64_t portion(uint64_t remaining, float fraction, inout Rng rng) {
 #if HAS_SENSORS
 #include "sensors.glsl"
 #endif
-
-float max_abs(vec3 x) { return max(max(abs(x.x), abs(x.y)), abs(x.z)); }
-
-// Where a scattered ray starts: the hit point rebuilt from the barycentrics (its distance to the
-// triangle's plane then has a float32 error of a few ulps of |v0| + |e1| + |e2|, whatever the ray's
-// length), pushed off along the normal by 8 such ulps (2^-20), after Wächter & Binder (2019),
-// "A Fast and Robust Method for Avoiding Self-Intersection", Ray Tracing Gems ch. 6. The offset
-// follows the local coordinate magnitude, not the scene size: mm detail in a km scene survives.
-vec3 scatter_origin(Hit hit, vec3 v0, vec3 e1, vec3 e2, vec3 n_out) {
-    vec3 p = v0 + e1 * hit.u + e2 * hit.v;
-    float offset = max(u_ray_offset, (max_abs(v0) + max_abs(e1) + max_abs(e2)) * (1.0 / 1048576.0));
-    return p + n_out * offset;
-}
-
 
 // New direction after a surface event (shaders/surface.glsl): Lambertian about the outgoing side's
 // normal; mirror, or a Phong lobe cos^n about the mirror direction (directions below the surface
@@ -129,7 +109,8 @@ vec3 scatter_direction(int event, vec3 d, vec3 n_in, vec3 n_out, uint material, 
 // invocation's loops after a fixed count (llvmpipe before Mesa 25), an invocation traces at most
 // RESUME_SEGMENTS segments of its photon, then writes the photon's state to the resume buffer and
 // ends; the next pass (u_resume_pass = 1) reads it back and goes on. The record: o, d, depth,
-// skip_tri, skip_inst, channel, the Rng's two words, then the power per channel (two words each).
+// skip_tri, skip_inst, channel, the Rng's two words, the direct flag, a spare word, then the power
+// per channel (two words each).
 #ifndef RESUME_SEGMENTS
 #define RESUME_SEGMENTS 0
 #endif
@@ -166,7 +147,7 @@ void main() {
     uint channel;
 #endif
     int depth = 0, skip_tri = -1, skip_inst = -1;
-    bool start = true;
+    bool start = true, direct = true;
     uint64_t segments = 0UL;
 #if RESUME_SEGMENTS
     uint here = 0u;  // segments of the current photon traced by this invocation
@@ -183,6 +164,7 @@ void main() {
             skip_inst = int(resume[at + 8u]);
             rng.state = get64(at + 10u);
             rng.inc = get64(at + 12u);
+            direct = resume[at + 14u] != 0u;
 #if SPECTRAL_FULL
             for (int c = 0; c < N_CHANNELS; ++c) power[c] = get64(at + uint(RESUME_STATE_WORDS + 2 * c));
 #else
@@ -196,6 +178,7 @@ void main() {
             depth = 0;
             skip_tri = -1;
             skip_inst = -1;
+            direct = true;
             rng = rng_for_photon(seed, first_photon + uint64_t(k));
             uint lamp = pick_lamp(rng_float(rng));
             TALLY_ADD(ledger_tally, LEDGER_LAMP_COUNT + int(lamp), 1UL);
@@ -224,6 +207,9 @@ void main() {
 #endif
         segments += 1UL;
 #if HAS_SENSORS
+#if SENSOR_DIRECT_RAYS
+        if (!direct)
+#endif
 #if SPECTRAL_FULL
         record_sensors(o, d, hit.t, power);
 #else
@@ -281,6 +267,7 @@ void main() {
                 skip_tri = hit.tri;
                 skip_inst = hit.inst;
                 depth += 1;
+                direct = direct && event == EV_DIRECT_T;
                 ended = false;
 #if RESUME_SEGMENTS
                 if (++here >= uint(RESUME_SEGMENTS)) {  // suspend: the next pass goes on from here
@@ -293,6 +280,7 @@ void main() {
                     resume[at + 8u] = uint(skip_inst);
                     put64(at + 10u, rng.state);
                     put64(at + 12u, rng.inc);
+                    resume[at + 14u] = direct ? 1u : 0u;
 #if SPECTRAL_FULL
                     for (int c = 0; c < N_CHANNELS; ++c) put64(at + uint(RESUME_STATE_WORDS + 2 * c), power[c]);
 #else
