@@ -138,6 +138,14 @@ class GreenFluxSceneSettings(bpy.types.PropertyGroup):
                       default=_TRACE.seed, min=0)
     stratified: BoolProperty(name="Stratified Emission", default=_TRACE.stratified,
                              description="Emit from a Sobol' sequence Owen-scrambled per batch: unbiased, less noise in direct light")
+    sensor_direct: EnumProperty(name="Sensors' Direct Light",
+                                description="How sensors get the light that reaches them straight from the lamps",
+                                default=_TRACE.sensor_direct.upper(), items=(
+        ("SHADOW_RAYS", "Shadow rays", "Rays from points of each cell to each lamp: far less noise in PPFD maps"),
+        ("PHOTONS", "Photons", "Only the photons that cross the cells (the paper's method)")))
+    sensor_points: IntProperty(name="Points per Cell", default=0, min=0, max=65536,
+                               description="Shadow-ray points per sensor triangle, lamp and batch (0: chosen from "
+                                           "the photons, about two shadow rays per photon)")
     batches: IntProperty(name="Batches", default=_TRACE.batches_asked, min=2, max=4096,
                          description="Independent batches the standard errors are estimated from")
     wavelength_min_nm: FloatProperty(name="From", default=_TRACE.wavelengths.start_nm, min=1.0, max=5000.0, unit="NONE",

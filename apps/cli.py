@@ -1,4 +1,4 @@
-"""Command line: ``python -m greenflux run | demo | bench | bench-peers | spectral-study | table1 | study |
+"""Command line: ``python -m greenflux run | demo | bench | bench-peers | spectral-study | sensor-study | table1 | study |
 goniophotometer | scaling | sweep``.
 
 ``run`` and ``demo`` (the greenhouse) use Blender as a Python module (PyPI ``bpy``), imported only
@@ -88,6 +88,12 @@ def spectral_study(args) -> int:
     return 0
 
 
+def sensor_study(args) -> int:
+    from ..benchmarks.sensor_direct import run
+    print(run(args.photons))
+    return 0
+
+
 def table1(args) -> int:
     from ..benchmarks.table1 import run
     print(run(tuple(args.photons), spectral=args.spectral, spectra=args.spectra))
@@ -166,6 +172,9 @@ def main(argv=None) -> int:
     p = sub.add_parser("spectral-study", help="error per second of the spectral strategies")
     p.add_argument("--photons", type=int, default=4 * 10**5)
     p.set_defaults(func=spectral_study)
+    p = sub.add_parser("sensor-study", help="time to a PPFD map: sensors' direct light from photons or shadow rays")
+    p.add_argument("--photons", type=int, default=2 * 10**5)
+    p.set_defaults(func=sensor_study)
     p = sub.add_parser("table1", help="the paper's shader test (Table 1): a soybean leaf's A, R, T traced vs input")
     p.add_argument("--photons", type=int, nargs="+", default=[10**6])
     p.add_argument("--spectral", default="full", choices=["full", "sampled"])

@@ -2,8 +2,9 @@
 
 Meant for a machine with a GPU (tools/gpu_bench_device.sh sets one up from bare): the paper's
 complex scene (2000 cubes, 100 buckets, depth 10) at 1.5 × 10⁹ photons, grey and full spectrum,
-against the paper's 1.5 × 10⁹ rays in 61 s on a GTX 880M; then checks that only a real GPU
-exercises at scale: every batch's energy ledger closes exactly with large dispatches (64-bit
+against the paper's 1.5 × 10⁹ rays in 61 s on a GTX 880M, and the scene and settings of `make
+bench-peers` (its segments/s beside the CPU peers' in the README); then checks that only a real
+GPU exercises at scale: every batch's energy ledger closes exactly with large dispatches (64-bit
 tallies under load), the black-sphere and inverse-square truths hold, and the same seed gives the
 same tallies as llvmpipe would (determinism is per device: compare runs of one device).
 Prints the device line so that every number is tied to the card that gave it.
@@ -73,8 +74,19 @@ def checks(photons=10**8):
     return out
 
 
+def peers_scene_row(seconds=10.0) -> tuple:
+    """The scene and settings of `make bench-peers` (benchmarks/peers.py), traced for about
+    ``seconds``: its segments/s stand beside the CPU peers' numbers in the README's table."""
+    from .peers import measure_engine
+    run = measure_engine("greenflux", seconds=seconds)
+    rate = run.photons / run.seconds
+    return (f"bench-peers scene ({run.version.split('(')[-1].rstrip(')')})", f"{run.photons:.2e}", f"{run.seconds:.3f}",
+            "", f"{rate:.3e}", f"{run.segments / run.seconds:.3e}", "", "")
+
+
 def run(photons=int(1.5e9)) -> str:
     rows, res = bench_rows(photons)
+    rows.append(peers_scene_row())
     text = [machine_line(res), "",
             table(("spectral", "photons", "trace s", "wall s", "photons/s", "segments/s", "× paper GPU", "ledger residual"),
                   rows), ""]

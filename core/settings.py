@@ -93,8 +93,10 @@ class TraceSettings:
         (their direct light from shadow rays to ``sensor_points`` stratified points of each
         sensor triangle per lamp and batch, the photons' only after they scatter; unbiased, and
         faster to a given error where direct light dominates: see PERFORMANCE.md).
-    sensor_points: points per sensor triangle and batch for ``sensor_direct="shadow_rays"``
-        (a power of two keeps the Sobol' points stratified).
+    sensor_points: points per sensor triangle, lamp and batch for ``sensor_direct="shadow_rays"``
+        (a power of two keeps the Sobol' points stratified); None: chosen from the photons of a
+        batch (gpu/sensor_direct.py auto_points: about twice as many shadow rays as photons,
+        1 to 64 points).
     """
 
     photons: int | None = None
@@ -110,8 +112,8 @@ class TraceSettings:
     time_limit: float | None = None
     target: str | tuple = "objects"
     stratified: bool = True
-    sensor_direct: str = "photons"
-    sensor_points: int = 16
+    sensor_direct: str = "shadow_rays"
+    sensor_points: int | None = None
     batches: int = field(init=False)
     min_batches: int = field(init=False)
 
@@ -180,7 +182,8 @@ def _checked(s: TraceSettings) -> dict:
         raise InputError(f"stratified must be True or False, got {s.stratified!r}")
     if s.sensor_direct not in SENSOR_DIRECT:
         raise InputError(f"sensor_direct must be one of {SENSOR_DIRECT}, got {s.sensor_direct!r}")
-    out["sensor_points"] = _int("sensor_points", s.sensor_points, 1, MAX_SENSOR_POINTS)
+    if s.sensor_points is not None:
+        out["sensor_points"] = _int("sensor_points", s.sensor_points, 1, MAX_SENSOR_POINTS)
     return out
 
 

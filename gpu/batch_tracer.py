@@ -54,7 +54,9 @@ class BatchTracer:
         plan.features["PERSISTENT_LANES"] = self.lane_groups > 0  # gpu/persistent_lanes.py
         t_compile = time.perf_counter()
         try:
-            self.program = program = program_for(ctx, "trace.comp", plan.features)
+            # (the shadow rays' point count is not a feature of the photons' program)
+            photon_features = {k: v for k, v in plan.features.items() if k != "SENSOR_POINTS"}
+            self.program = program = program_for(ctx, "trace.comp", photon_features)
             # Sensors' direct light by shadow rays: a second program over the same buffers.
             self.direct = program_for(ctx, "sensor_direct.comp", plan.features) if plan.sensor_direct_rays else None
         except Exception:  # nothing stays allocated after a failed compile
@@ -78,15 +80,14 @@ class BatchTracer:
             program["u_resume_pass"], program["u_resume_out"] = 0, HEADER_WORDS
         if self.direct is not None:
             direct = self.direct
-            direct["u_points"] = settings.sensor_points
             direct["u_seed_lo"], direct["u_seed_hi"] = settings.seed & 0xFFFFFFFF, settings.seed >> 32
             # used only where shadow rays may go through covers (else compiled out)
             for name, value in (("u_max_depth", settings.max_depth), ("u_ray_offset", plan.geometry.ray_offset_m),
                                 ("u_optics_params_base", plan.spectra.optics_base)):
                 if name in direct:
                     direct[name] = value
-            self.direct_invocations = sensor_direct.invocations(plan.sensors.triangle_count, settings.sensor_points,
-                                                                len(plan.scene.lamps))
+            self.direct_invocations = sensor_direct.invocations(plan.sensors.triangle_count,
+                                                                plan.features["SENSOR_POINTS"], len(plan.scene.lamps))
 
     def _warm_up(self):
         """One empty dispatch (``u_photons`` = 0: every invocation returns at once) with the trace's

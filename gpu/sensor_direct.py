@@ -19,6 +19,12 @@ per photon in c: 2^32 in its group's channel for grey scenes, 2^32 times the cha
 sampled spectra, the rounded per-channel units of full spectra). The shader adds
 N_b·p_l·w_lc·F·T_c, T_c the direct transmission of the path, stochastically rounded.
 
+Precision: shadow rays compute in float32, from the same float32 optics records and geometry as
+the photons. Where every shadow ray of a cell carries the same light (a uniform beam through a
+flat pane) the batch-means standard error falls to ~1e-12 of the value, while float32 rounding
+leaves up to ~1e-7 (measured: 0.4-1.2 × 10⁻⁷ for a sun beam through a Fresnel pane and a screen);
+:data:`RELATIVE_FLOOR` bounds it. Below that relative error the standard errors do not speak.
+
 What differs from the photons' direct part: a minimum-power cut (``min_power``, biased by
 design) does not cut shadow rays, and Russian roulette, unbiased either way, adds no noise to
 them.
@@ -33,6 +39,10 @@ import numpy as np
 from ..core.light.lamps import DISC, PHOTOMETRIC, POINT, RECT, SPOT, SUN
 from ..core.light.linear_lamp import LINEAR
 from .packing import UNITS_PER_PHOTON
+
+
+# Relative rounding the float32 arithmetic of a shadow ray may leave (16 ulps of float32's 2^-24).
+RELATIVE_FLOOR = 2.0 ** -20
 
 
 def lamp_normaliser(lamp, scene_bounds) -> float:
@@ -72,6 +82,23 @@ def direct_light_buffer(scene, scene_bounds, spectra) -> np.ndarray:
     """The DIRECT_LIGHT buffer: a normaliser per lamp, then p_l·w_lc per (lamp, channel), float32."""
     norms = np.array([lamp_normaliser(lamp, scene_bounds) for lamp in scene.lamps])
     return np.concatenate([norms, direct_units(spectra).reshape(-1)]).astype(np.float32)
+
+
+# Shadow rays per batch against photons per batch that the automatic point count aims at, and its
+# bounds. A shadow ray costs about one photon segment (a photon here ~6 and a sensor traversal per
+# segment); on the demo compartment 64 points per triangle (4 shadow rays per photon) still raised
+# the figure of merit of every PPFD map (PERFORMANCE.md), and previews with few photons stay cheap.
+RAYS_PER_PHOTON = 2.0
+AUTO_POINTS = (1, 64)
+
+
+def auto_points(batch_photons: int, sensor_triangles: int, lamps: int) -> int:
+    """Points per sensor triangle, lamp and batch: the power of two nearest to RAYS_PER_PHOTON ×
+    batch photons / (sensor triangles × lamps), within AUTO_POINTS. Depends on the settings and
+    the scene only, never on the machine."""
+    want = RAYS_PER_PHOTON * batch_photons / max(1, sensor_triangles * lamps)
+    power = round(math.log2(want)) if want > 0 else 0
+    return int(min(max(2 ** power, AUTO_POINTS[0]), AUTO_POINTS[1]))
 
 
 def invocations(sensor_triangles: int, points: int, lamps: int) -> int:

@@ -49,6 +49,10 @@ class TracePlan:
         # Each batch's first global photon index: a batch traces the same photons in any process.
         self.first_photon = list(itertools.accumulate(self.batch_sizes[:-1], initial=0))
         self.features = _defines(scene, geometry, spectra, settings, self.sensors)
+        if self.sensor_direct_rays:  # points per sensor triangle, lamp and batch (gpu/sensor_direct.py)
+            points = settings.sensor_points or sensor_direct.auto_points(
+                max(self.batch_sizes), self.sensors.triangle_count, len(scene.lamps))
+            self.features["SENSOR_POINTS"] = points
         nc, nobj = spectra.n_channels, len(geometry.object_names)
         self.tally_sizes = {BINDING.OBJECT_TALLY: nobj * nc, BINDING.FACE_TALLY: max(1, geometry.face_count * nc),
                             BINDING.LEDGER_TALLY: ledger_slots(nc, len(scene.lamps))}

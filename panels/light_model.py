@@ -87,6 +87,9 @@ def draw_photons(layout, props):
     col.prop(props, "seed")
     col.prop(props, "batches")
     layout.prop(props, "stratified")
+    layout.prop(props, "sensor_direct")
+    if props.sensor_direct == "SHADOW_RAYS":
+        layout.prop(props, "sensor_points")
 
 
 def draw_accuracy(layout, props):

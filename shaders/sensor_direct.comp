@@ -22,6 +22,9 @@
 #ifndef HAS_INSTANCES
 #define HAS_INSTANCES 0
 #endif
+#ifndef SENSOR_POINTS  // points per sensor triangle, lamp and batch
+#define SENSOR_POINTS 16
+#endif
 #ifndef HAS_DIRECT_TRANSMISSION
 #define HAS_DIRECT_TRANSMISSION 0
 #endif
@@ -40,7 +43,6 @@ layout(local_size_x = WORKGROUP_SIZE) in;
 
 uniform uint u_invocations;    // samples in this dispatch
 uniform uint u_offset;         // index of its first among the batch's sensor triangles × points × lamps
-uniform uint u_points;         // points per sensor triangle
 uniform uint u_batch_photons;  // photons of the batch the direct light is added to
 uniform uint u_first_lo;       // global index of this dispatch's first shadow-ray sample (64-bit)
 uniform uint u_first_hi;
@@ -96,7 +98,7 @@ void main() {
     if (k >= u_invocations) return;
     uint index = u_offset + k;
     uint lamp = index % uint(N_LAMPS), sample_ = index / uint(N_LAMPS);
-    uint tri = sample_ / u_points, point = sample_ % u_points;
+    uint tri = sample_ / uint(SENSOR_POINTS), point = sample_ % uint(SENSOR_POINTS);
     uint64_t seed = (uint64_t(u_seed_hi) << 32u) | uint64_t(u_seed_lo);
     uint64_t first = (uint64_t(u_first_hi) << 32u) | uint64_t(u_first_lo);
     Rng rng = rng_for_photon(splitmix64(seed ^ 0x5AD0A5E7D12EC7UL), first + uint64_t(k));
@@ -114,7 +116,7 @@ void main() {
     float cos_c = dot(d, normal_area);
     if (b.w == 0.0 && cos_c >= 0.0) return;  // one-sided: only light arriving on the front
     // Flux fraction into this triangle's share of the cell: E/Φ × area / points.
-    double fraction = double(g) * double(abs(cos_c)) * 0.5LF / double(u_points);
+    double fraction = double(g) * double(abs(cos_c)) * (0.5LF / double(SENSOR_POINTS));
     if (!(fraction > 0.0LF)) return;
     float trans[N_CHANNELS];
     shadow_ray(y, d, x, trans);

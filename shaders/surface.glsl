@@ -53,6 +53,17 @@ uint pick_channel(uint lamp, float u) {
 }
 #endif
 
+const float UNIT = 4294967296.0;  // fixed-point units per photon power
+
+// Stochastic rounding keeps small deposits unbiased; the result never exceeds what is left. The
+// product is formed in double: in float32 a remainder above 2^24 units has an ulp above one unit,
+// so the random offset would be rounded away (round-to-nearest, bias up to 2^-24 of the deposit).
+uint64_t portion(uint64_t remaining, float fraction, inout Rng rng) {
+    if (fraction >= 1.0) return remaining;  // black: float rounding must not leave a remainder
+    uint64_t q = uint64_t(max(0.0LF, double(remaining) * double(fraction) + double(rng_float(rng))));
+    return min(q, remaining);
+}
+
 uniform float u_ray_offset;    // m, least origin offset off a surface after scattering
 
 float max_abs(vec3 x) { return max(max(abs(x.x), abs(x.y)), abs(x.z)); }
@@ -182,6 +193,8 @@ bool interact_full(inout uint64_t power[N_CHANNELS], uint material, bool front, 
 #endif
 
 #if USE_MIN_POWER || USE_ROULETTE
+uniform float u_min_power;     // fraction of initial power below which a photon is cut (USE_MIN_POWER)
+uniform float u_roulette;      // fraction of initial power below which roulette plays (USE_ROULETTE)
 // Minimum-power cut, or Russian roulette (survivors raised to the threshold: unbiased).
 bool survive_single(inout uint64_t power, uint channel, inout Rng rng) {
     float left = float(power) / UNIT;

@@ -36,14 +36,3 @@ layout(std430, binding = BINDING_TRAVERSAL_TALLY) buffer TraversalTally { uint t
 }
 
 #define LEDGER_ADD(category, channel, value) TALLY_ADD(ledger_tally, (category) * N_CHANNELS + int(channel), value)
-
-const float UNIT = 4294967296.0;  // fixed-point units per photon power
-
-// Stochastic rounding keeps small deposits unbiased; the result never exceeds what is left. The
-// product is formed in double: in float32 a remainder above 2^24 units has an ulp above one unit,
-// so the random offset would be rounded away (round-to-nearest, bias up to 2^-24 of the deposit).
-uint64_t portion(uint64_t remaining, float fraction, inout Rng rng) {
-    if (fraction >= 1.0) return remaining;  // black: float rounding must not leave a remainder
-    uint64_t q = uint64_t(max(0.0LF, double(remaining) * double(fraction) + double(rng_float(rng))));
-    return min(q, remaining);
-}

@@ -56,8 +56,6 @@ uniform uint u_first_hi;
 uniform uint u_seed_lo;
 uniform uint u_seed_hi;
 uniform int u_max_depth;       // surface interactions per photon
-uniform float u_min_power;     // fraction of initial power below which a photon is cut (USE_MIN_POWER)
-uniform float u_roulette;      // fraction of initial power below which roulette plays (USE_ROULETTE)
 uniform uint u_batch_offset;   // index of this dispatch's first photon within its batch (STRATIFIED)
 uniform uvec2 u_scramble;      // the batch's Owen-scramble seeds (STRATIFIED)
 

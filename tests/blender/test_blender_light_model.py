@@ -36,6 +36,8 @@ def test_the_table_holds_every_settings_field_the_panel_draws(blender, panels):
     gf.TraceSettings.make(photons=20_000, max_depth=7, seed=3, wavelengths=(400, 700, 12.5), roulette=0.05,
                           spectral="sampled", batches=8, stratified=False),
     gf.TraceSettings.make(photons=2**22, min_power=0.002, target_error=0.02, time_limit=30.0, spectral="full"),
+    gf.TraceSettings.make(photons=50_000, sensor_direct="photons"),
+    gf.TraceSettings.make(photons=50_000, sensor_points=8),
 ])
 def test_settings_written_through_the_table_read_back_equal(blender, settings):
     props = blender.context.scene.greenflux

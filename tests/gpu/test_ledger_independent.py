@@ -33,7 +33,8 @@ def enclosed_scene():
 
 @pytest.mark.parametrize("max_depth", [1, 50])
 def test_absorbed_is_emitted_less_what_crossed_the_enclosure_and_the_cuts(gl, max_depth):
-    res = gf.trace(enclosed_scene(), photons=200_000, seed=4, max_depth=max_depth)
+    # photon for photon: the enclosure counts the photons that cross it (not shadow rays' estimate)
+    res = gf.trace(enclosed_scene(), photons=200_000, seed=4, max_depth=max_depth, sensor_direct="photons")
     ledger = res.ledger
     left_w = float(res.incident_w("enclosure", per_face=False).sum())
     # every photon that escaped crossed the enclosure once, outwards; none that stayed did
@@ -47,6 +48,12 @@ def test_absorbed_is_emitted_less_what_crossed_the_enclosure_and_the_cuts(gl, ma
         assert ledger["cut_depth"] > 0.01 * ledger["emitted"]  # the cuts are really in play
     else:
         assert ledger["cut_depth"] < 1e-9 * ledger["emitted"]
+    # the default, the direct part by shadow rays (gpu/sensor_direct.py): the same escape within error
+    rays = gf.trace(enclosed_scene(), photons=200_000, seed=5, max_depth=max_depth)
+    assert rays.features["SENSOR_DIRECT_RAYS"]
+    got_w = float(rays.incident_w("enclosure", per_face=False).sum())
+    se_w = np.hypot(float(rays.stderr("enclosure").sum()), res.ledger_stderr["escaped"])
+    assert abs(got_w - ledger["escaped"]) < 4.0 * se_w
 
 
 def test_a_black_plane_lets_escape_what_lies_outside_its_solid_angle(gl):

@@ -7,6 +7,7 @@ import greenflux as gf
 from greenflux.core.optics.cover import Cover, fresnel_interface_reflectance, screen, slab_reflectance_transmittance
 from greenflux.core.geometry.triangles import triangle_solid_angle_sr
 from greenflux.core.geometry.sensor import sensor_grid
+from greenflux.gpu.sensor_direct import RELATIVE_FLOOR
 from greenflux.scenes.primitives import grid_plane
 
 
@@ -22,10 +23,18 @@ def test_slab_formulas_against_closed_forms():
     assert 0 < r60 < 1 and 0 < t60 < 0.8 and r60 + t60 < 1
 
 
+def _tolerance(res, err, expected):
+    """4 standard errors; with shadow rays (no noise at all in a uniform beam through a flat
+    pane) plus their float32 rounding floor (gpu/sensor_direct.py RELATIVE_FLOOR)."""
+    return 4 * err + (RELATIVE_FLOOR * abs(expected) if res.features["SENSOR_DIRECT_RAYS"] else 0.0)
+
+
+@pytest.mark.parametrize("sensor_direct", ["photons", "shadow_rays"])
 @pytest.mark.parametrize("theta_deg", [0.0, 60.0])
-def test_glass_pane_reflects_and_transmits_as_fresnel(gl, theta_deg):
+def test_glass_pane_reflects_and_transmits_as_fresnel(gl, theta_deg, sensor_direct):
     """A sun beam on a pane between two sensor grids: central cells see E cos θ R above and
-    E cos θ T below (Fresnel slab), and the pane absorbs the rest."""
+    E cos θ T below (Fresnel slab), and the pane absorbs the rest; the beam below by photons or
+    by shadow rays through the pane."""
     n, tau0, e_n = 1.52, 0.85, 500.0
     glass = Cover("glass", refractive_index=n, internal_transmittance=tau0)
     scene = gf.Scene()
@@ -35,14 +44,14 @@ def test_glass_pane_reflects_and_transmits_as_fresnel(gl, theta_deg):
     scene.add_sensor("below", *sensor_grid(2.0, 2.0, 5, 5, height_m=0.99))
     t = np.radians(theta_deg)
     scene.add_lamp(gf.SunLamp((np.sin(t), 0.0, -np.cos(t)), e_n))
-    res = gf.trace(scene, photons=300_000, seed=17, batches=16)
+    res = gf.trace(scene, photons=300_000, seed=17, batches=16, sensor_direct=sensor_direct)
     centre = 12  # the middle cell of 5 × 5
     big_r, big_t = slab_reflectance_transmittance(np.cos(t), n, tau0)
     e_h = e_n * np.cos(t)
     for name, expected in (("above", big_r * e_h), ("below", big_t * e_h)):
         got = res.irradiance(name)[centre].sum()
         err = res.irradiance_stderr(name)[centre].sum()  # grey: one channel, buckets correlated fully
-        assert abs(got - expected) < 4 * err, (name, got, expected, err)
+        assert abs(got - expected) < _tolerance(res, err, expected), (name, got, expected, err)
     assert res.ledger_residual() < 1e-12
 
 
@@ -68,15 +77,16 @@ def test_mirror_floor_images_the_lamp(gl):
     assert res.total("mirror") == pytest.approx(20.0, rel=2e-8)
 
 
-def test_screen_open_fraction_passes_the_beam(gl):
+@pytest.mark.parametrize("sensor_direct", ["photons", "shadow_rays"])
+def test_screen_open_fraction_passes_the_beam(gl, sensor_direct):
     scene = gf.Scene()
     v, f = grid_plane(2.0, 2.0, 1, 1, z_m=1.0)
     scene.add_mesh("screen", v, f, screen("shade", open_fraction=0.3, strip_reflectance=0.0))
     scene.add_sensor("below", *sensor_grid(2.0, 2.0, 5, 5, height_m=0.99))
     scene.add_lamp(gf.SunLamp((0.0, 0.0, -1.0), 200.0))
-    res = gf.trace(scene, photons=100_000, seed=3)
+    res = gf.trace(scene, photons=100_000, seed=3, sensor_direct=sensor_direct)
     got = res.irradiance("below")[12].sum()
-    assert abs(got - 60.0) < 4 * res.irradiance_stderr("below")[12].sum()
+    assert abs(got - 60.0) < _tolerance(res, res.irradiance_stderr("below")[12].sum(), 60.0)
 
 
 def test_glossy_lobe_tends_to_the_mirror_and_energy_closes_per_bucket(gl):
