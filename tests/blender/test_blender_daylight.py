@@ -4,7 +4,7 @@ components direct, diffuse and lamps, with the split stored on the meshes and in
 The analytic check: an upward-facing sensor that nothing shades receives the direct normal
 irradiance times cos(zenith) from the sun and the diffuse horizontal irradiance from the sky
 (core.daylight.sky_lamp delivers exactly that on an unobstructed horizontal plane), each turned into PPFD
-by its spectrum's photons per watt (the PAR part lies inside the traced range).
+by its spectrum's photons per watt in the traced buckets (the PAR part lies inside the traced range).
 """
 
 import json
@@ -19,6 +19,9 @@ from greenflux.core.light.lamp_output import ppf_per_watt_umol_j
 from greenflux.core.light.lamps import SunLamp
 from greenflux.core.daylight.sky_lamp import SkyLamp
 from greenflux.core.daylight.solar_position import solar_position, sun_direction_scene
+from greenflux.bridge.light_model import scene_settings
+from greenflux.core.plant.par import par_weights_umol_per_j
+from greenflux.gpu.sensor_direct import RELATIVE_FLOOR
 
 
 def export(bpy):
@@ -69,12 +72,18 @@ def test_sun_and_sky_are_traced_as_components_and_stored(blender):
 
     readings = document["sensors"]["Sensor"]["components"]
     cos_z = math.cos(math.radians(state.zenith_deg))
-    expected = {"direct": state.dni_w_m2 * cos_z * ppf_per_watt_umol_j(daylight_spectrum("astm_g173_direct")),
-                "diffuse": state.dhi_w_m2 * ppf_per_watt_umol_j(daylight_spectrum("astm_g173_diffuse"))}
-    for component, ppfd in expected.items():
+    grid = scene_settings(scene).wavelengths
+    for component, irradiance_w_m2, spd in (("direct", state.dni_w_m2 * cos_z, daylight_spectrum("astm_g173_direct")),
+                                            ("diffuse", state.dhi_w_m2, daylight_spectrum("astm_g173_diffuse"))):
+        # the traced model: the spectrum's share per bucket times each bucket's photons per joule
+        # (flat within a bucket); from the continuous spectrum it differs by 2.6e-6 (direct) and
+        # 1.3e-5 (diffuse) here
+        modelled = irradiance_w_m2 * float(grid.bucket_integrals(spd) / spd.integral() @ par_weights_umol_per_j(grid))
+        assert modelled == pytest.approx(irradiance_w_m2 * ppf_per_watt_umol_j(spd), rel=1e-4)
         got = readings[component]
-        z = (got["ppfd_umol_m2_s"] - ppfd) / got["ppfd_stderr_umol_m2_s"]
-        assert abs(z) < 5.0, (component, got, ppfd)
+        # shadow rays leave no noise in an unshaded beam: their float32 floor (gpu/sensor_direct.py) counts
+        tolerance = 5.0 * got["ppfd_stderr_umol_m2_s"] + RELATIVE_FLOOR * modelled
+        assert abs(got["ppfd_umol_m2_s"] - modelled) < tolerance, (component, got, modelled)
     # the results panel shows the split for the active object and per sensor
     rows = dict(component_rows(scene.greenflux.result_json, "Ground"))
     assert set(rows) == {"Direct (sun)", "Diffuse (sky)", "Lamps"} and rows["Lamps"].endswith("%)")

@@ -168,10 +168,12 @@ def test_blenders_own_validator_accepts_each_zip(dist, platform):
 
 # -- installed and used ------------------------------------------------------------------------
 
-def expected_sensor_ppfd(centres, areas, samples=16):
+def expected_sensor_ppfd(centres, areas, samples=128):
     """PPFD (µmol m⁻² s⁻¹) on each square, upward-facing sensor cell: the preset's PPF shared out
     by its candela table, I(C, γ) cos θ / r² integrated over the cell (luminaire at LAMP_AT,
-    nadir along −z, C0 along +x, as Blender's unrotated light)."""
+    nadir along −z, C0 along +x, as Blender's unrotated light) by the midpoint rule on samples²
+    points. The sensor's direct light comes from shadow rays, with relative errors near 1e-5
+    here: 16² points left a quadrature error of 5.7 of them, 64² 1.7, 256² 1.5."""
     preset = lamp_preset(LAMP_PRESET)
     photometry = preset.photometry
     u = (np.arange(samples) + 0.5) / samples - 0.5
