@@ -265,9 +265,16 @@ class GreenFluxLightSettings(bpy.types.PropertyGroup):
                                    description="Photosynthetic photon efficacy: µmol/s of PPF per electrical W")
 
 
+def _measure_changed(settings, context):
+    """A new sensor is hidden from renders (it would hide what lies behind it); the user may show it."""
+    if settings.measure == "SENSOR":
+        settings.id_data.hide_render = True
+
+
 class GreenFluxObjectSettings(bpy.types.PropertyGroup):
     measure: EnumProperty(name="Measure", description="What the trace reports for this object",
-                          default="OBJECT", items=(
+                          default="AUTO", update=_measure_changed, items=(
+        ("AUTO", "Automatic", "Per face, as far as 100 000 faces in all allow; instances and larger meshes per object"),
         ("FACE", "Per face", "Absorbed power per face (face attributes) and per object"),
         ("OBJECT", "Per object", "Absorbed power of the whole object only"),
         ("NONE", "Not at all", "The object blocks and scatters light but nothing is reported for it"),

@@ -13,6 +13,10 @@ tells of the next. Only the modules that take bpy data import bpy (lazily where 
 
 from ..core.errors import InputError
 
+# Faces measured per face at most under Measure "Automatic" (all such objects of a trace together):
+# at 100 buckets about 0.6 GiB of host memory for the per-batch tallies (gpu/estimate.py).
+AUTO_FACE_BUDGET = 100_000
+
 
 class ExportError(InputError):
     """The Blender scene cannot be exported as it is; the message names the object, material,

@@ -26,12 +26,13 @@ import numpy as np
 from ..core.errors import InputError
 from ..core.geometry.scene import Scene
 from ..core.settings import TraceSettings
-from . import ExportError
+from . import AUTO_FACE_BUDGET, ExportError
 from .daylight import SKY_NAME, SUN_NAME, daylight_components, daylight_lamps
 from .light_model import scene_settings
 from .lights import lamp_from_light
 from .luminaires import PhotometryFiles
 from .materials import DEFAULT_MATERIAL, MaterialCache, SpectrumFiles
+from ..core.geometry.scene_checks import scene_warnings
 from .sensors import add_sensor
 
 __all__ = ["ExportError", "ExportedObject", "SceneExport", "export_scene"]
@@ -44,7 +45,7 @@ class ExportedObject:
     name: str  # core mesh name and result key: the object's name, or "<instancer>/<object>#<n>"
     object_name: str  # the original bpy object (for an instance: the instanced object)
     is_instance: bool
-    measure: str  # "FACE" | "OBJECT" | "NONE" (object.greenflux.measure)
+    measure: str  # "FACE" | "OBJECT" | "NONE" (object.greenflux.measure, "AUTO" resolved)
     polygon_of_triangle: np.ndarray  # (triangles,) int: evaluated polygon of each core triangle
     polygon_count: int  # polygons in the evaluated mesh
     polygon_area_m2: np.ndarray  # (polygon_count,) world-space area, m²
@@ -132,6 +133,8 @@ class _Exporter:
         self.materials = MaterialCache(self.files, grid)
         self.meshes, self.instance_counts, self.face_meshes, self.prototypes = {}, {}, {}, {}
         self.faceless, self.with_faces, self.instancers, self.skipped_lights = {}, set(), set(), []
+        self.material_checked = set()
+        self.auto_faces, self.auto_per_object = 0, []  # Measure "Automatic": faces per face so far, and beyond
 
     def run(self) -> SceneExport:
         for inst in self.depsgraph.object_instances:
@@ -189,6 +192,35 @@ class _Exporter:
         name = self._name(name, owner, original)
         self._add_object(obj, original, name, is_instance, local, matrix)
 
+    def _automatic_measure(self, name, is_instance, polygons) -> str:
+        """Measure "Automatic": per face, within AUTO_FACE_BUDGET faces over all such objects in
+        scene order (their per-batch tallies cost host memory per face and bucket:
+        gpu/estimate.py); instances and the objects beyond it per object."""
+        if is_instance:
+            return "OBJECT"
+        if self.auto_faces + polygons > AUTO_FACE_BUDGET:
+            self.auto_per_object.append(name)
+            return "OBJECT"
+        self.auto_faces += polygons
+        return "FACE"
+
+    def _check_materials(self, original, slots):
+        """Warn once per object about faces traced with the default material: no material, or
+        one with no GreenFlux setting of its own."""
+        if original.as_pointer() in self.material_checked:
+            return
+        self.material_checked.add(original.as_pointer())
+        default = DEFAULT_MATERIAL.reflectance
+        if not slots or all(m is None for m in slots):
+            self.out.warnings.append(f"object {original.name!r} has no material: traced as grey (reflectance "
+                                     f"{default:g}, nothing transmitted); give it one and set it in Material > GreenFlux")
+            return
+        unset = sorted({m.original.name for m in slots if m is not None and not MaterialCache.set_up(m)})
+        if unset:
+            self.out.warnings.append(f"object {original.name!r}: material {', '.join(map(repr, unset))} has no "
+                                     f"GreenFlux settings: traced as grey (reflectance {default:g}); set it in "
+                                     "Material > GreenFlux")
+
     def _finish(self) -> SceneExport:
         for pointer, what in self.faceless.items():
             if pointer not in self.instancers and pointer not in self.with_faces:
@@ -199,6 +231,12 @@ class _Exporter:
             sensors = " (sensors do not count: they neither block nor absorb light)" if self.out.sensors else ""
             raise ExportError(f"nothing to trace: {where} shows no mesh objects{sensors}")
         self._daylight()
+        self.out.warnings.extend(scene_warnings(self.out.scene))  # sensors no light faces, lights facing nothing
+        if self.auto_per_object:
+            names = ", ".join(map(repr, self.auto_per_object[:5])) + (" ..." if len(self.auto_per_object) > 5 else "")
+            self.out.warnings.append(f"{len(self.auto_per_object)} object(s) measured per object, not per face "
+                                     f"({names}): automatic per-face measuring stops at {AUTO_FACE_BUDGET:,} faces "
+                                     "in all; set Measure to Per face to have them anyway")
         if not self.out.scene.lamps:
             zero = (f" ({', '.join(map(repr, self.skipped_lights))}: nothing emitted, see the warnings)"
                     if self.skipped_lights else "")
@@ -250,15 +288,22 @@ class _Exporter:
             out.warnings.append(f"object {name!r} is scaled to zero: all its faces have zero area")
 
         props = getattr(original, "greenflux", None)
-        measure = props.measure if props is not None else "OBJECT"
+        measure = props.measure if props is not None else "AUTO"
+        if measure == "AUTO":
+            measure = self._automatic_measure(name, is_instance, local.polygon_count)
         if measure == "SENSOR":
             self.out.sensors.append(add_sensor(out.scene, name, original, is_instance, vertices, faces, local))
+            if not original.hide_render and original.as_pointer() not in self.material_checked:
+                self.material_checked.add(original.as_pointer())  # once per object
+                out.warnings.append(f"sensor {original.name!r} shows in renders and hides what lies behind it: "
+                                    "turn off Object > Visibility > Renders")
             return
 
         key = original.as_pointer()
         if key not in local.materials:
             slots = [slot.material for slot in obj.material_slots] or list(getattr(obj.data, "materials", ()))
             core = [self.materials.get(m) for m in slots] or [DEFAULT_MATERIAL]
+            self._check_materials(original, slots)
             # Blender draws a material index beyond the last slot with the last slot's material.
             local.materials[key] = core, np.minimum(local.material_of_triangle, len(core) - 1)
         core, face_materials = local.materials[key]

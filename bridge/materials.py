@@ -49,6 +49,14 @@ class MaterialCache:
         self._files, self._grid = files, grid
         self._cache = {}
 
+    @staticmethod
+    def set_up(bl_material) -> bool:
+        """Whether ``bl_material`` has any GreenFlux setting of its own (else it traces as the
+        documented default, which the export warns about)."""
+        props = getattr(getattr(bl_material, "original", None), "greenflux", None)
+        return props is not None and any(props.is_property_set(name) for name in props.bl_rna.properties.keys()
+                                         if name != "rna_type")
+
     def get(self, bl_material) -> Material:
         if bl_material is None:
             return DEFAULT_MATERIAL

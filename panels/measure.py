@@ -2,10 +2,12 @@
 
 import bpy
 
+from ..bridge import AUTO_FACE_BUDGET
 from .base import PropertiesPanel, property_split
 from .material import GEOMETRY_TYPES
 
 MEASURE_NOTES = {
+    "AUTO": "Per face up to 100 000 faces in all (instances per object)",
     "FACE": "Writes greenflux_absorbed, _absorbed_density, _ppfd_absorbed per face",
     "OBJECT": "Reports the object's absorbed total and spectrum",
     "NONE": "Still blocks and scatters light",
@@ -18,6 +20,9 @@ def draw_measure(layout, props):
     if props.measure == "SENSOR":
         layout.prop(props, "sensor_two_sided")
     layout.label(text=MEASURE_NOTES[props.measure], icon="INFO")
+    faces = len(getattr(props.id_data.data, "polygons", ()))
+    if props.measure == "AUTO" and faces > AUTO_FACE_BUDGET:
+        layout.label(text=f"{faces:,} faces: measured per object (set Per face to have them)", icon="ERROR")
 
 
 class GREENFLUX_PT_object(PropertiesPanel, bpy.types.Panel):

@@ -69,7 +69,7 @@ def test_plane_in_world_metres_with_unit_scale(blender):
     np.testing.assert_allclose(mesh.vertices, expected, atol=1e-6)
     assert mesh.face_areas_m2().sum() == pytest.approx(2 * 1 * 9 * 1e-4, rel=1e-6)
     (o,) = exp.objects
-    assert (o.name, o.object_name, o.is_instance, o.measure, o.writable) == ("plane", "plane", False, "OBJECT", True)
+    assert (o.name, o.object_name, o.is_instance, o.measure, o.writable) == ("plane", "plane", False, "FACE", True)  # Automatic: per face
     assert o.polygon_count == 1 and list(o.polygon_of_triangle) == [0, 0]
     np.testing.assert_allclose(o.polygon_area_m2, [18e-4], rtol=1e-6)
     np.testing.assert_allclose(exp.scene.lamps[0].position, [0, 0, 10.0])
@@ -316,7 +316,8 @@ def test_each_light_type_maps_to_its_lamp(blender):
     exp = export(bpy)
     lamps = {lamp.name: lamp for lamp in exp.scene.lamps}
     assert len(lamps) == 7
-    assert [w for w in exp.warnings if "'ellipse'" in w and "Spread (60°) is ignored" in w] and len(exp.warnings) == 1
+    lights = [w for w in exp.warnings if "has no material" not in w]  # the floor's is the checklist's
+    assert [w for w in lights if "'ellipse'" in w and "Spread (60°) is ignored" in w] and len(lights) == 1
 
     point = lamps["point"]
     assert isinstance(point, gf.PointLamp) and point.power == 50.0
