@@ -1,10 +1,12 @@
-"""Report files of a trace: ``results.json``, ``results.csv`` and one spectrum chart per object.
+"""Report files of a trace: ``results.json``, ``results.csv`` (objects), ``sensors.csv`` (sensor
+cells, where the scene has sensors) and one spectrum chart per object.
 
 bpy-free: the caller (``python -m greenflux run``, the demo, a script) passes a :class:`TraceResult`
 and its results document (core.results.result_document), which ``results.json`` is, word for word;
 the document's objects are the ones reported, by result name (the key the trace used: an
 instance's name differs from its object's). Powers are W per bucket, chart values W/nm (bucket
-power / bucket width).
+power / bucket width); photon figures in µmol s⁻¹ (objects) and µmol m⁻² s⁻¹ (sensor cells) stand
+beside the watts, each with its batch-means standard error (core.results.result_plant).
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ import numpy as np
 
 from .file_set import file_set
 
-JSON_NAME, CSV_NAME = "results.json", "results.csv"
+JSON_NAME, CSV_NAME, SENSOR_CSV_NAME = "results.json", "results.csv", "sensors.csv"
 _UNSAFE = re.compile(r"[^A-Za-z0-9._-]+")
 # Names Windows refuses as file stems whatever the extension.
 _RESERVED = {"CON", "PRN", "AUX", "NUL", *(f"COM{i}" for i in range(1, 10)), *(f"LPT{i}" for i in range(1, 10))}
@@ -60,17 +62,51 @@ def write_json(path, content: dict) -> Path:
     return path
 
 
+def _bucket_columns(result, prefix: str) -> list[str]:
+    edges = result.grid.edges_nm
+    return [f"{prefix}_{lo:g}-{hi:g}nm" for lo, hi in zip(edges[:-1], edges[1:])]
+
+
+def _numbers(values) -> list[str]:
+    return [repr(float(v)) for v in np.ravel(values)]
+
+
 def write_csv(path, result, objects) -> Path:
-    """One row per object: name, absorbed_w, stderr_w, then the absorbed W of each bucket (the
-    column names carry the bucket's range in nm)."""
-    path, edges = Path(path), result.grid.edges_nm
-    buckets = [f"w_{lo:g}-{hi:g}nm" for lo, hi in zip(edges[:-1], edges[1:])]
+    """One row per object: name, absorbed_w, stderr_w, the absorbed PAR photons and McCree-
+    weighted photons (µmol/s) with their errors, then the absorbed W of each bucket (the column
+    names carry the bucket's range in nm)."""
+    path = Path(path)
     with path.open("w", newline="", encoding="utf-8") as f:
         out = csv.writer(f)
-        out.writerow(["name", "absorbed_w", "stderr_w", *buckets])
+        out.writerow(["name", "absorbed_w", "stderr_w", "ppf_absorbed_umol_s", "ppf_absorbed_stderr_umol_s",
+                      "ypf_absorbed_umol_s", "ypf_absorbed_stderr_umol_s", *_bucket_columns(result, "w")])
         for name, _, _ in objects:
             out.writerow([name, repr(result.total(name)), repr(result.total_stderr(name)),
-                          *(repr(float(v)) for v in result.absorbed(name))])
+                          *_numbers([result.ppf_umol_s(name), result.ppf_umol_s(name, stderr=True),
+                                     result.ypf_umol_s(name), result.ypf_umol_s(name, stderr=True)]),
+                          *_numbers(result.absorbed(name))])
+    return path
+
+
+SENSOR_COLUMNS = ("sensor", "cell", "area_m2", "ppfd_umol_m2_s", "ppfd_stderr_umol_m2_s", "eppfd_umol_m2_s",
+                  "ypf_umol_m2_s", "ypf_stderr_umol_m2_s", "red_far_red", "par_w_m2", "par_stderr_w_m2")
+
+
+def write_sensor_csv(path, result) -> Path:
+    """One row per sensor cell: the sensor's name, the cell's index (its polygon) and area, PPFD,
+    ePPFD, YPF, R:FR, PAR irradiance (W/m²) with the errors the result has for them, then the
+    plane irradiance of each bucket, W m⁻² (column names with the bucket's range in nm)."""
+    path = Path(path)
+    with path.open("w", newline="", encoding="utf-8") as f:
+        out = csv.writer(f)
+        out.writerow([*SENSOR_COLUMNS, *_bucket_columns(result, "w_m2")])
+        for name in result.sensors:
+            areas = result.sensor_areas_m2(name)
+            figures = np.column_stack([areas, result.ppfd(name), result.ppfd_stderr(name), result.eppfd(name),
+                                       result.ypf(name), result.ypf_stderr(name), result.red_far_red(name),
+                                       result.par_w_m2(name), result.par_w_m2_stderr(name)])
+            for cell, (row, spectrum) in enumerate(zip(figures, result.irradiance(name))):
+                out.writerow([name, cell, *_numbers(row), *_numbers(spectrum)])
     return path
 
 
@@ -109,8 +145,8 @@ def write_reports(out_dir, result, document: dict) -> dict:
     ``results.json``, with ``results.csv`` and the chart PNG of every object whose entry names
     one, into ``out_dir`` (created if needed) as one set (core.results.file_set: a failure or an
     interrupt leaves the previous set; partial results are committed with ``INCOMPLETE.txt``
-    saying so). Returns ``{"json": path, "csv": path, "charts": {name: path}}``, the paths in
-    ``out_dir``."""
+    saying so). Returns ``{"json": path, "csv": path, "charts": {name: path}}`` (and
+    ``"sensor_csv"`` where the result has sensors), the paths in ``out_dir``."""
     out = Path(out_dir)
     objects = [(name, entry["object_name"], entry["is_instance"]) for name, entry in document["objects"].items()]
     files = {name: entry["chart"] for name, entry in document["objects"].items() if entry.get("chart")}
@@ -119,7 +155,12 @@ def write_reports(out_dir, result, document: dict) -> dict:
     with file_set(out, incomplete=incomplete) as stage:
         write_json(stage / JSON_NAME, document)
         write_csv(stage / CSV_NAME, result, objects)
+        if result.sensors:
+            write_sensor_csv(stage / SENSOR_CSV_NAME, result)
         for name, object_name, _ in objects:
             if name in files:
                 write_chart(stage / files[name], result, name, object_name)
-    return {"json": out / JSON_NAME, "csv": out / CSV_NAME, "charts": {name: out / f for name, f in files.items()}}
+    paths = {"json": out / JSON_NAME, "csv": out / CSV_NAME, "charts": {name: out / f for name, f in files.items()}}
+    if result.sensors:
+        paths["sensor_csv"] = out / SENSOR_CSV_NAME
+    return paths

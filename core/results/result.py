@@ -114,6 +114,11 @@ class TraceResult(PlantFigures):
             return get("sensor")[self._sensors[0][name]]
         return get("sensor_whole")[list(self._sensors[0]).index(name)]
 
+    def sensor_areas_m2(self, name: str) -> np.ndarray:
+        """Areas of a sensor's cells, m² (cells,)."""
+        self._sensor_rows(name, True, stderr=False)  # the KeyError naming the sensors
+        return np.array(self._sensors[1][name], dtype=np.float64)
+
     def incident_w(self, name: str, per_face: bool = True) -> np.ndarray:
         """Radiant power crossing a sensor's cells, W per bucket: (cells, buckets), or the whole sensor's."""
         return self._sensor_rows(name, per_face, stderr=False)

@@ -80,6 +80,9 @@ class PlantFigures:
         """PAR energy flux density, W m⁻² (400-700 nm)."""
         return self._figure(name, per_face, "par_w")
 
+    def par_w_m2_stderr(self, name: str, per_face: bool = True):
+        return self._figure(name, per_face, "par_w", stderr=True)
+
     def ppf_umol_s(self, name: str, per_face: bool = False, stderr: bool = False):
         """PAR photon flux (not per area), µmol/s: absorbed by an object / its faces, or crossing
         cells; its 1-sigma error with ``stderr``. The tally of core.plant.par's PAR weights

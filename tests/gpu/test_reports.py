@@ -71,13 +71,47 @@ def test_csv_has_a_row_per_object_and_a_column_per_bucket(small_result, tmp_path
     with paths["csv"].open(newline="", encoding="utf-8") as f:
         rows = list(csv.reader(f))
     header, body = rows[0], rows[1:]
-    assert header[:3] == ["name", "absorbed_w", "stderr_w"]
-    assert header[3] == "w_400-410nm" and header[-1] == "w_690-700nm" and len(header) == 3 + 30
+    assert header[:7] == ["name", "absorbed_w", "stderr_w", "ppf_absorbed_umol_s", "ppf_absorbed_stderr_umol_s",
+                          "ypf_absorbed_umol_s", "ypf_absorbed_stderr_umol_s"]
+    assert header[7] == "w_400-410nm" and header[-1] == "w_690-700nm" and len(header) == 7 + 30
     assert [r[0] for r in body] == list(NAMES)
     for row in body:
-        assert float(row[1]) == result.total(row[0]) and float(row[2]) == result.total_stderr(row[0])
-        assert [float(x) for x in row[3:]] == result.absorbed(row[0]).tolist()
+        name = row[0]
+        assert float(row[1]) == result.total(name) and float(row[2]) == result.total_stderr(name)
+        assert [float(x) for x in row[3:7]] == [result.ppf_umol_s(name), result.ppf_umol_s(name, stderr=True),
+                                               result.ypf_umol_s(name), result.ypf_umol_s(name, stderr=True)]
+        assert [float(x) for x in row[7:]] == result.absorbed(name).tolist()
     assert paths["charts"] == {} and not list(tmp_path.glob("*.png"))
+    assert "sensor_csv" not in paths and not (tmp_path / "sensors.csv").exists()  # no sensors, no file
+
+
+def test_sensor_csv_has_a_row_per_cell_with_photon_figures_and_errors(gl, tmp_path):
+    """Two sensors under a spectral lamp: per cell PPFD, YPF, R:FR and PAR irradiance with their
+    errors, and the irradiance per bucket, as the result gives them."""
+    scene = gf.Scene()
+    v, f = grid_plane(4.0, 4.0, 2, 2)
+    scene.add_mesh("floor", v, f, gf.Material("grey", reflectance=0.3))
+    scene.add_sensor("bench", *gf.sensor_grid(2.0, 1.0, 4, 2, height_m=0.8))
+    scene.add_sensor("meter", *gf.par_meter((0.5, 0.0, 0.5), radius_m=0.05))
+    led = gf.Spectrum([400, 450, 500, 640, 660, 680, 720, 730, 740], [0, 1, 0, 0, 2, 0, 0, 0.5, 0])
+    scene.add_lamp(gf.PointLamp((0.0, 0.0, 2.0), power=50.0, spectrum=led))
+    result = gf.trace(scene, photons=30_000, seed=2, wavelengths=(400, 800, 20), batches=4)
+    paths = write_reports(tmp_path, result, result_document(result, [("floor", "floor", False)], charts=False))
+    with paths["sensor_csv"].open(newline="", encoding="utf-8") as f:
+        rows = list(csv.DictReader(f))
+    assert [(r["sensor"], int(r["cell"])) for r in rows] == [("bench", i) for i in range(8)] + [
+        ("meter", i) for i in range(len(result.ppfd("meter")))]
+    for name in ("bench", "meter"):
+        mine = [r for r in rows if r["sensor"] == name]
+        for column, values in (("area_m2", result.sensor_areas_m2(name)), ("ppfd_umol_m2_s", result.ppfd(name)),
+                               ("ppfd_stderr_umol_m2_s", result.ppfd_stderr(name)), ("ypf_umol_m2_s", result.ypf(name)),
+                               ("ypf_stderr_umol_m2_s", result.ypf_stderr(name)), ("eppfd_umol_m2_s", result.eppfd(name)),
+                               ("red_far_red", result.red_far_red(name)), ("par_w_m2", result.par_w_m2(name)),
+                               ("par_stderr_w_m2", result.par_w_m2_stderr(name))):
+            assert [float(r[column]) for r in mine] == list(values), column
+        spectra = np.array([[float(r[c]) for c in rows[0] if c.startswith("w_m2_")] for r in mine])
+        assert np.array_equal(spectra, result.irradiance(name))
+    assert 0.0 < float(rows[0]["red_far_red"]) < np.inf and float(rows[0]["ppfd_umol_m2_s"]) > 0.0
 
 
 def test_one_png_chart_per_object(small_result, tmp_path):
