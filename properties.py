@@ -112,8 +112,14 @@ _TRACE = TraceSettings()
 
 
 class GreenFluxSceneSettings(bpy.types.PropertyGroup):
-    photons: IntProperty(name="Photons", default=DEFAULT_PHOTONS, min=1_000,
-                         description="Photons emitted in total (with a target error: at most)")
+    photons: IntProperty(name="Photons", default=DEFAULT_PHOTONS, min=1,
+                         description="Photons emitted in total (with a target error: at most), in the unit beside")
+    photons_unit: EnumProperty(name="Photon Unit", default="ONE",
+                               description="What the photon count counts: photons, thousands or millions "
+                                           "(above 2 147 483 647 photons, thousands or millions)", items=(
+        ("ONE", "photons", "The count is in photons"),
+        ("THOUSAND", "thousand", "The count is in thousands of photons"),
+        ("MILLION", "million", "The count is in millions of photons")))
     use_target_error: BoolProperty(name="Target Error", default=False,
                                    description="Trace until the objects' relative standard error reaches the "
                                                "target (or the time limit, or the photons as an upper bound)")

@@ -104,6 +104,21 @@ def _override(props, name: str, value):
     setattr(props, name, value)
 
 
+MIN_CLI_PHOTONS = 1_000  # fewer gives error bars from a handful of photons per batch
+
+
+def _override_photons(props, photons: int):
+    """--photons: any count the settings take (above 2^31 in thousands or millions on the panel)."""
+    from ..bridge.light_model import set_panel_photons
+    from ..core.errors import InputError
+    if photons < MIN_CLI_PHOTONS:
+        raise BatchInputError(f"--photons {photons}: must be at least {MIN_CLI_PHOTONS}")
+    try:
+        set_panel_photons(props, photons)
+    except InputError as exc:
+        raise BatchInputError(f"--photons {photons}: {exc}") from None
+
+
 def _override_accuracy(props, target_error, time_limit):
     """Set the target-accuracy properties from the command line, refusing values they cannot hold."""
     for flag, value, name in (("--target-error", target_error, "target_error"), ("--time-limit", time_limit, "time_limit_s")):
@@ -291,9 +306,10 @@ def run(path, photons=None, seed=None, out=None, save=False, progress=True, targ
             open_blend(path)
             pending.check()
             scene = bpy.context.scene
-            for name, value in (("photons", photons), ("seed", seed)):
-                if value is not None:
-                    _override(scene.greenflux, name, value)
+            if photons is not None:
+                _override_photons(scene.greenflux, photons)
+            if seed is not None:
+                _override(scene.greenflux, "seed", seed)
             _override_accuracy(scene.greenflux, target_error, time_limit)
             photoperiod_h = float(scene.greenflux.photoperiod_h)
             prepared = prepare_trace(scene, out, save=save, source=str(path))

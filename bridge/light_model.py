@@ -56,6 +56,33 @@ def _switched(field: str, switch: str, on, switch_off, prop: str, off) -> PanelF
     return PanelField(field, (switch, prop), read, write)
 
 
+# Blender's IntProperty holds 32-bit counts: photons are a count times a unit (photons_unit).
+PHOTON_UNITS = {"ONE": 1, "THOUSAND": 1_000, "MILLION": 1_000_000}
+INT_PROPERTY_MAX = 2**31 - 1
+
+
+def panel_photons(props) -> int:
+    """The photon count the panel holds: ``photons`` times its unit."""
+    return int(props.photons) * PHOTON_UNITS[props.photons_unit]
+
+
+def photon_count_in_units(photons: int) -> tuple[str, int]:
+    """(unit, count) holding ``photons`` in Blender's 32-bit integer: in photons where it fits,
+    else in millions, else thousands, where it is a whole number of them (InputError otherwise)."""
+    photons = int(photons)
+    for unit in ("ONE", "MILLION", "THOUSAND"):  # photons where they fit, else the shortest count
+        factor = PHOTON_UNITS[unit]
+        if photons % factor == 0 and 1 <= photons // factor <= INT_PROPERTY_MAX:
+            return unit, photons // factor
+    raise InputError(f"photons: {photons} cannot be held by the panel: above {INT_PROPERTY_MAX:,} give a whole "
+                     "number of thousands or millions")
+
+
+def set_panel_photons(props, photons: int):
+    """Hold ``photons`` on the panel (photon_count_in_units)."""
+    props.photons_unit, props.photons = photon_count_in_units(photons)
+
+
 def _read_grid(p) -> tuple:
     return typed(p.wavelength_min_nm), typed(p.wavelength_max_nm), typed(p.bucket_width_nm)
 
@@ -70,7 +97,7 @@ def _write_time_limit(p, seconds):
 
 
 PANEL_FIELDS = (
-    _number("photons", "photons", int),
+    PanelField("photons", ("photons", "photons_unit"), panel_photons, set_panel_photons),
     _number("max_depth", "max_depth", int),
     _number("seed", "seed", int),
     PanelField("wavelengths", ("wavelength_min_nm", "wavelength_max_nm", "bucket_width_nm"), _read_grid, _write_grid),
@@ -118,6 +145,8 @@ def write_settings(props, values: dict):
         why = "the panel has no property for it" if unknown[0] in init else "no such TraceSettings field"
         raise InputError(f"light model: cannot set {unknown[0]!r} ({why})")
     TraceSettings(**values)
+    if "photons" in values:  # refused before anything is set
+        photon_count_in_units(values["photons"])
     for name, value in values.items():
         _BY_FIELD[name].write(props, value)
 
@@ -126,4 +155,4 @@ def apply_preset(props, name: str):
     """Set ``scene.greenflux`` to trace preset ``name`` (core/trace_presets.py): its fields, the
     cut-off off (depth only), and photons as the run's upper bound (at least PRESET_PHOTON_CAP)."""
     write_settings(props, {**trace_preset(name), "min_power": 0.0, "roulette": 0.0,
-                           "photons": max(int(props.photons), PRESET_PHOTON_CAP)})
+                           "photons": max(panel_photons(props), PRESET_PHOTON_CAP)})

@@ -19,7 +19,7 @@ import bpy
 from bpy.props import BoolProperty
 
 from ..bridge.export import export_scene
-from ..bridge.light_model import scene_settings
+from ..bridge.light_model import panel_photons, scene_settings
 from ..bridge.results import clear_results, false_colour, load_document, store_legend, store_results, \
     traced_meshes
 from ..bridge.trace_outlook import outlook
@@ -272,7 +272,7 @@ def long_trace_question(bl_scene) -> str | None:
         document = load_document(bl_scene)
     except ValueError:  # an unreadable stored result (the results panel says so): no guide
         document = None
-    seen = outlook(document, int(props.photons), props.use_target_error, float(props.time_limit_s))
+    seen = outlook(document, panel_photons(props), props.use_target_error, float(props.time_limit_s))
     if seen is None or not seen.long:
         return None
     return (f"{seen.lines()[0]}. Trace anyway? Fewer photons, a target error or a time limit shorten it; "

@@ -2,6 +2,7 @@
 
 import bpy
 
+from ..bridge.light_model import panel_photons
 from ..bridge.trace_outlook import outlook
 from ..core.errors import InputError
 from ..core.spectra.spectrum import SpectralGrid
@@ -43,7 +44,7 @@ def trace_estimate(props):
     """``(lines, long)``: the next trace's time at the last trace's speed and the memory that
     trace used (bridge.trace_outlook), from the stored result parsed once per text."""
     document, _ = parse_result(props.result_json)
-    seen = outlook(document, int(props.photons), props.use_target_error, float(props.time_limit_s))
+    seen = outlook(document, panel_photons(props), props.use_target_error, float(props.time_limit_s))
     if seen is None:
         return ["Time and memory: the first trace measures them"], False
     return seen.lines() + (["Trace will ask before this long trace"] if seen.long else []), seen.long
@@ -75,7 +76,9 @@ def draw_presets(layout, props=None):
 
 def draw_photons(layout, props):
     col = layout.column(align=True)
-    col.prop(props, "photons", text=photons_label(props))
+    row = col.row(align=True)
+    row.prop(props, "photons", text=photons_label(props))
+    row.prop(props, "photons_unit", text="")
     col.prop(props, "max_depth")
     draw_accuracy(layout, props)
     layout.prop(props, "cutoff")

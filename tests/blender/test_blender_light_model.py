@@ -68,3 +68,32 @@ def test_a_preset_sets_what_the_panel_reads_back(blender, panels, name):
     assert panels.light_model.photons_label(props) == "Photons (max)"
     read = settings_from_props(props)
     assert read == gf.TraceSettings.make(photons=100_000_000, **preset)
+
+
+def test_photons_above_2_to_the_31_are_held_in_thousands_or_millions(blender):
+    """Blender's IntProperty is 32-bit: 10^10 photons are 10 000 million on the panel, read back
+    exactly; a count that is no whole number of thousands above 2^31 is refused, naming photons,
+    with nothing set; the CLI's --photons takes it too."""
+    from greenflux.bridge.light_model import panel_photons
+    props = blender.context.scene.greenflux
+    write_settings(props, {"photons": 10**10})
+    assert (props.photons, props.photons_unit) == (10_000, "MILLION")
+    assert settings_from_props(props).photons == 10**10 == panel_photons(props)
+    write_settings(props, {"photons": 3_000_001_000})
+    assert (props.photons, props.photons_unit) == (3_000_001, "THOUSAND")
+    write_settings(props, {"photons": 20_000})
+    assert (props.photons, props.photons_unit) == (20_000, "ONE")
+    with pytest.raises(gf.InputError, match="photons: 3000000001 cannot be held"):
+        write_settings(props, {"photons": 3_000_000_001, "seed": 77})
+    assert props.seed != 77 and panel_photons(props) == 20_000
+    props.photons, props.photons_unit = 5, "MILLION"  # typed by a user
+    assert settings_from_props(props).photons == 5_000_000
+
+
+def test_cli_photons_above_2_to_the_31(blender, tmp_path):
+    from greenflux.apps.batch import BatchInputError, _override_photons
+    props = blender.context.scene.greenflux
+    _override_photons(props, 4_000_000_000)
+    assert settings_from_props(props).photons == 4 * 10**9
+    with pytest.raises(BatchInputError, match="--photons 10: must be at least 1000"):
+        _override_photons(props, 10)
