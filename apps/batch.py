@@ -219,7 +219,9 @@ def finish_trace(run: PreparedTrace, progress=True):
         """The results document (results.json, and with ``save`` the .blend's) and the report paths."""
         _entered("writing reports")
         document = trace_document(exp, result, source)
-        return document, write_reports(run.out_dir, result, document)
+        report = {"scene": exp.scene, "photoperiod_h": float(run.scene.greenflux.photoperiod_h),
+                  "source": f"{run.source} (scene {run.scene.name!r})"}
+        return document, write_reports(run.out_dir, result, document, report=report)
 
     bar = ProgressBar(enabled=progress)
     with job:

@@ -133,6 +133,7 @@ def main(out_dir="out/demo", photons=2 * 10**6, seed=1, progress=True) -> int:
     for name in benches:
         print(f"incident PPFD on the top of {name}: about {bench_top_ppfd(result, name):.0f} µmol m⁻² s⁻¹ "
               f"(from absorbed PAR, R = {BENCH_R})")
-    print(f"saved {blend} (results stored: open it in Blender), {paths['json'].name}, {paths['csv'].name} "
+    print(f"saved {blend} (results stored: open it in Blender), {paths['json'].name}, {paths['csv'].name}, "
+          f"{paths['report'].name} "
           f"and {len(paths['charts'])} spectrum charts in {out}")
     return 0

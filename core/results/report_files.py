@@ -1,5 +1,6 @@
 """Report files of a trace: ``results.json``, ``results.csv`` (objects), ``sensors.csv`` (sensor
-cells, where the scene has sensors) and one spectrum chart per object.
+cells, where the scene has sensors), one spectrum chart per object and, given the scene,
+``report.pdf`` (core.results.report_pdf).
 
 bpy-free: the caller (``python -m greenflux run``, the demo, a script) passes a :class:`TraceResult`
 and its results document (core.results.result_document), which ``results.json`` is, word for word;
@@ -21,7 +22,7 @@ import numpy as np
 
 from .file_set import file_set
 
-JSON_NAME, CSV_NAME, SENSOR_CSV_NAME = "results.json", "results.csv", "sensors.csv"
+JSON_NAME, CSV_NAME, SENSOR_CSV_NAME, REPORT_NAME = "results.json", "results.csv", "sensors.csv", "report.pdf"
 _UNSAFE = re.compile(r"[^A-Za-z0-9._-]+")
 # Names Windows refuses as file stems whatever the extension.
 _RESERVED = {"CON", "PRN", "AUX", "NUL", *(f"COM{i}" for i in range(1, 10)), *(f"LPT{i}" for i in range(1, 10))}
@@ -140,13 +141,15 @@ def write_chart(path, result, name: str, object_name: str | None = None) -> Path
     return path
 
 
-def write_reports(out_dir, result, document: dict) -> dict:
+def write_reports(out_dir, result, document: dict, report: dict | None = None) -> dict:
     """Write ``document`` (the results document of ``result``, core.results.result_document) as
     ``results.json``, with ``results.csv`` and the chart PNG of every object whose entry names
     one, into ``out_dir`` (created if needed) as one set (core.results.file_set: a failure or an
     interrupt leaves the previous set; partial results are committed with ``INCOMPLETE.txt``
-    saying so). Returns ``{"json": path, "csv": path, "charts": {name: path}}`` (and
-    ``"sensor_csv"`` where the result has sensors), the paths in ``out_dir``."""
+    saying so). With ``report`` (``scene``: the core scene traced, ``photoperiod_h``, ``source``)
+    also ``report.pdf`` (core.results.report_pdf). Returns ``{"json": path, "csv": path,
+    "charts": {name: path}}`` (and ``"sensor_csv"`` where the result has sensors, ``"report"``
+    with ``report``), the paths in ``out_dir``."""
     out = Path(out_dir)
     objects = [(name, entry["object_name"], entry["is_instance"]) for name, entry in document["objects"].items()]
     files = {name: entry["chart"] for name, entry in document["objects"].items() if entry.get("chart")}
@@ -157,10 +160,16 @@ def write_reports(out_dir, result, document: dict) -> dict:
         write_csv(stage / CSV_NAME, result, objects)
         if result.sensors:
             write_sensor_csv(stage / SENSOR_CSV_NAME, result)
+        if report is not None:
+            from .report_pdf import write_report_pdf
+            write_report_pdf(stage / REPORT_NAME, result, report["scene"], document,
+                             photoperiod_h=report.get("photoperiod_h", 16.0), source=report.get("source", ""))
         for name, object_name, _ in objects:
             if name in files:
                 write_chart(stage / files[name], result, name, object_name)
     paths = {"json": out / JSON_NAME, "csv": out / CSV_NAME, "charts": {name: out / f for name, f in files.items()}}
     if result.sensors:
         paths["sensor_csv"] = out / SENSOR_CSV_NAME
+    if report is not None:
+        paths["report"] = out / REPORT_NAME
     return paths
