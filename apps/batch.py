@@ -170,6 +170,7 @@ class PreparedTrace:
         self.scene, self.exp, self.job, self.settings = scene, exp, job, settings
         self.out_dir, self.save, self.source = out_dir, save, source
         self.objects = measured(exp)
+        self.report_pages_png = False  # the report's pages as PNG beside report.pdf (the demo)
 
 
 def prepare_trace(scene, out_dir, save=False, source=None) -> PreparedTrace:
@@ -220,7 +221,7 @@ def finish_trace(run: PreparedTrace, progress=True):
         _entered("writing reports")
         document = trace_document(exp, result, source)
         report = {"scene": exp.scene, "photoperiod_h": float(run.scene.greenflux.photoperiod_h),
-                  "source": f"{run.source} (scene {run.scene.name!r})"}
+                  "source": f"{run.source} (scene {run.scene.name!r})", "pages_png": run.report_pages_png}
         return document, write_reports(run.out_dir, result, document, report=report)
 
     bar = ProgressBar(enabled=progress)
@@ -256,11 +257,12 @@ def finish_trace(run: PreparedTrace, progress=True):
     return result, exp, paths
 
 
-def trace_current(scene, out_dir, save=False, progress=True, source=None):
+def trace_current(scene, out_dir, save=False, progress=True, source=None, report_pages_png=False):
     """prepare_trace (interrupts held) then finish_trace: returns ``(result, exp, report_paths)``."""
     from ..core.interrupts import held_interrupts
     with held_interrupts():
         run = prepare_trace(scene, out_dir, save=save, source=source)
+    run.report_pages_png = report_pages_png
     return finish_trace(run, progress=progress)
 
 

@@ -1,15 +1,18 @@
 """``python -m greenflux demo``: a small greenhouse compartment built with bpy, traced, reported.
 
 The compartment's geometry and optical constants are scenes/greenhouse_geometry.py's (the LED bars
-as Blender area lights); plants and floor are measured per face, the benches per object.
+as Blender area lights); the leaves are the leaf library's tomato (PROSPECT-D), the stems grey;
+plants and floor are measured per face, the benches per object, and a PPFD sensor grid of 8 × 4
+cells hangs 0.1 m above each bench's canopy (hidden from renders).
 
-The .blend (with the results stored in it), results.json/csv and one chart per object are left in
-the output folder. Bench-top PPFD is estimated from the absorbed PAR photons: the tops are grey
-and opaque, so incident = absorbed / (1 - R), averaged over the top's area.
+The .blend (with the results stored in it), results.json, results.csv, sensors.csv, report.pdf and
+one chart per object are left in the output folder, and no backup .blend1 of the file the demo
+itself wrote before tracing.
 """
 
 from __future__ import annotations
 
+import json
 import math
 import os
 import sys
@@ -18,8 +21,12 @@ from pathlib import Path
 import numpy as np
 
 from ..scenes.greenhouse_geometry import (BENCH_HEIGHT_M, BENCH_R, BENCH_SIZE_M, BENCH_Y_M, FLOOR_R, LAMP_HEIGHT_M,
-                                         LAMP_POWER_W, LAMP_SIZE_M, LAMP_SPECTRUM, LAMP_XY_M, LEAF_R, LEAF_T,
+                                         LAMP_POWER_W, LAMP_SIZE_M, LAMP_SPECTRUM, LAMP_XY_M, PLANT_HEIGHT_M,
                                          PLANTS_PER_ROW, ROWS_PER_BENCH, STEM_R, bench, floor_grid, plant)
+
+LEAF_PRESET = "tomato"   # presets/leaves: PROSPECT-D traits with provenance
+SENSOR_CELLS = (8, 4)    # cells of each bench's PPFD grid, along x and y
+SENSOR_HEIGHT_M = BENCH_HEIGHT_M + PLANT_HEIGHT_M + 0.1  # as scenes/greenhouse.py's grids
 
 
 def _grey_material(bpy, name, reflectance, transmittance=0.0, colour=(0.5, 0.5, 0.5)):
@@ -53,7 +60,9 @@ def build_scene(bpy, photons, seed):
     floor_mat = _grey_material(bpy, "Floor (R 0.2)", FLOOR_R)
     bench_mat = _grey_material(bpy, "Bench top (R 0.3)", BENCH_R, colour=(0.6, 0.6, 0.6))
     stem_mat = _grey_material(bpy, "Stem (R 0.1)", STEM_R, colour=(0.2, 0.4, 0.1))
-    leaf_mat = _grey_material(bpy, "Leaf (R 0.1, T 0.05)", LEAF_R, LEAF_T, colour=(0.1, 0.5, 0.1))
+    leaf_mat = bpy.data.materials.new("Tomato leaf")
+    leaf_mat.diffuse_color = (0.1, 0.5, 0.1, 1.0)
+    leaf_mat.greenflux.source, leaf_mat.greenflux.leaf_preset = "LEAF", LEAF_PRESET
     _mesh_object(bpy, "Floor", *floor_grid(), [floor_mat], "FACE")
     benches = []
     rng = np.random.default_rng(seed)
@@ -68,6 +77,9 @@ def build_scene(bpy, photons, seed):
                 obj = _mesh_object(bpy, f"Plant B{b}R{row + 1}P{p + 1}", v, f, [stem_mat, leaf_mat], "FACE", kinds)
                 obj.location = (x, row_y, BENCH_HEIGHT_M)
                 obj.rotation_euler[2] = float(rng.uniform(0.0, 2.0 * math.pi))
+        nx, ny = SENSOR_CELLS
+        sensor = _mesh_object(bpy, f"PAR grid {b}", *sensor_grid_mesh(BENCH_SIZE_M, nx, ny), [], "SENSOR")
+        sensor.location = (0.0, y, SENSOR_HEIGHT_M)
     for i, (x, y) in enumerate(LAMP_XY_M, start=1):
         light = bpy.data.lights.new(f"LED bar {i}", "AREA")
         light.shape, light.size, light.size_y = "RECTANGLE", *LAMP_SIZE_M
@@ -82,6 +94,16 @@ def build_scene(bpy, photons, seed):
     scene.collection.objects.link(camera)
     scene.camera = camera
     return benches
+
+
+def sensor_grid_mesh(size_m, nx, ny):
+    """A flat nx × ny grid of quads of size_m (x, y) centred on the origin, normals up."""
+    xs = np.linspace(-size_m[0] / 2, size_m[0] / 2, nx + 1)
+    ys = np.linspace(-size_m[1] / 2, size_m[1] / 2, ny + 1)
+    vertices = [(x, y, 0.0) for y in ys for x in xs]
+    faces = [(j * (nx + 1) + i, j * (nx + 1) + i + 1, (j + 1) * (nx + 1) + i + 1, (j + 1) * (nx + 1) + i)
+             for j in range(ny) for i in range(nx)]
+    return vertices, faces
 
 
 def bench_top_ppfd(result, bench_name) -> float:
@@ -115,7 +137,10 @@ def main(out_dir="out/demo", photons=2 * 10**6, seed=1, progress=True) -> int:
         print(f"GreenFlux demo: greenhouse compartment, {len(scene.objects)} objects, "
               f"{photons:.3g} photons", file=sys.stderr)
         try:
-            result, exp, paths = trace_current(scene, out, save=True, progress=progress, source=str(blend))
+            result, exp, paths = trace_current(scene, out, save=True, progress=progress, source=str(blend),
+                                               report_pages_png=True)
+            # the verified save kept the demo's own pre-trace file as a backup: not wanted here
+            blend.with_name(blend.name + "1").unlink(missing_ok=True)
         except (BatchInputError, GreenFluxError) as e:  # a bad edit of the constants, no GL context
             print(f"greenflux demo: {e}", file=sys.stderr)
             return 2 if isinstance(e, BatchInputError) else 1
@@ -129,10 +154,11 @@ def main(out_dir="out/demo", photons=2 * 10**6, seed=1, progress=True) -> int:
     print(f"device: {result.device} | {len(os.sched_getaffinity(0))} CPU cores")
     print(f"spectral strategy: {result.spectral_strategy}; traced in {t['trace_s']:.2f} s: "
           f"{result.photons / t['trace_s']:.3g} photons/s, {result.segments / t['trace_s']:.3g} ray segments/s")
-    print(summary(result, measured(exp)))
+    document = json.loads(paths["json"].read_text(encoding="utf-8"))
+    print(summary(result, measured(exp), sensors=document["sensors"]))
     for name in benches:
-        print(f"incident PPFD on the top of {name}: about {bench_top_ppfd(result, name):.0f} µmol m⁻² s⁻¹ "
-              f"(from absorbed PAR, R = {BENCH_R})")
+        print(f"PPFD on the top of {name}: about {bench_top_ppfd(result, name):.0f} µmol m⁻² s⁻¹ "
+              f"(from its absorbed PAR, R = {BENCH_R}; the grids above read the canopy's)")
     print(f"saved {blend} (results stored: open it in Blender), {paths['json'].name}, {paths['csv'].name}, "
           f"{paths['report'].name} "
           f"and {len(paths['charts'])} spectrum charts in {out}")

@@ -146,8 +146,8 @@ def write_reports(out_dir, result, document: dict, report: dict | None = None) -
     ``results.json``, with ``results.csv`` and the chart PNG of every object whose entry names
     one, into ``out_dir`` (created if needed) as one set (core.results.file_set: a failure or an
     interrupt leaves the previous set; partial results are committed with ``INCOMPLETE.txt``
-    saying so). With ``report`` (``scene``: the core scene traced, ``photoperiod_h``, ``source``)
-    also ``report.pdf`` (core.results.report_pdf). Returns ``{"json": path, "csv": path,
+    saying so). With ``report`` (``scene``: the core scene traced, ``photoperiod_h``, ``source``,
+    ``pages_png``: its pages as PNG too) also ``report.pdf`` (core.results.report_pdf). Returns ``{"json": path, "csv": path,
     "charts": {name: path}}`` (and ``"sensor_csv"`` where the result has sensors, ``"report"``
     with ``report``), the paths in ``out_dir``."""
     out = Path(out_dir)
@@ -163,7 +163,8 @@ def write_reports(out_dir, result, document: dict, report: dict | None = None) -
         if report is not None:
             from .report_pdf import write_report_pdf
             write_report_pdf(stage / REPORT_NAME, result, report["scene"], document,
-                             photoperiod_h=report.get("photoperiod_h", 16.0), source=report.get("source", ""))
+                             photoperiod_h=report.get("photoperiod_h", 16.0), source=report.get("source", ""),
+                             png_dir=stage if report.get("pages_png") else None)
         for name, object_name, _ in objects:
             if name in files:
                 write_chart(stage / files[name], result, name, object_name)

@@ -144,13 +144,20 @@ def test_greenhouse_demo_leaves_blend_reports_and_charts(tmp_path, capsys):
 
     assert main(["demo", "--out", str(tmp_path), "--photons", "20000", "--quiet"]) == 0
     out = capsys.readouterr().out
-    assert "ledger residual (relative): " in out and "incident PPFD on the top of Bench 1" in out
+    assert "ledger residual (relative): " in out and "PPFD on the top of Bench 1" in out
     doc = json.loads((tmp_path / "results.json").read_text(encoding="utf-8"))
     plants = [n for n in doc["objects"] if n.startswith("Plant ")]
     assert len(plants) == 24 and {"Floor", "Bench 1", "Bench 2"} <= set(doc["objects"])
     assert abs(doc["ledger_residual"]) < 1e-12 and doc["ledger"]["emitted"] == pytest.approx(600.0)
     assert all((tmp_path / e["chart"]).is_file() for e in doc["objects"].values())
-    assert doc["warnings"] == []
+    assert doc["warnings"] == []  # the demo passes its own checklist
+    # the showcase: leaves from the library (not grey), a PPFD grid over each bench, the report
+    assert set(doc["sensors"]) == {"PAR grid 1", "PAR grid 2"} and all(
+        s["cells"] == 32 and s["ppfd_umol_m2_s"] > 50 for s in doc["sensors"].values())
+    # non-grey materials make the trace carry the spectrum ("grey" with the old grey leaves)
+    assert "PAR grid 1" in out and doc["spectral_strategy"] == "full"
+    assert (tmp_path / "report.pdf").stat().st_size > 10_000 and (tmp_path / "sensors.csv").is_file()
+    assert not (tmp_path / "greenhouse.blend1").exists()
     bpy.ops.wm.open_mainfile(filepath=str(tmp_path / "greenhouse.blend"))
     try:
         for name in ("Floor", plants[0]):
