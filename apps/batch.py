@@ -287,16 +287,16 @@ def summary(result, objects, top=5, sensors=None, photoperiod_h=16.0) -> str:
     return "\n".join(lines)
 
 
-def run(path, photons=None, seed=None, out=None, save=False, progress=True, target_error=None,
-        time_limit=None) -> int:
-    """The ``run`` command; returns the exit code. Errors are one line on stderr. ``target_error``
-    (a fraction, e.g. 0.01) and ``time_limit`` (s) override the scene's; ``photons`` is then the
-    upper bound. Ctrl-C or SIGTERM during start-up (``import bpy``, registering, opening the file,
-    the export) is held until it is safe and ends the run with 130 and nothing written."""
+def trace_file(path, out, photons=None, seed=None, save=False, progress=True, target_error=None, time_limit=None,
+               scene_name=None):
+    """Open the .blend ``path`` (its scene ``scene_name``, default the active one), apply the
+    overrides, trace it and write its reports into ``out`` (with ``save`` the results into the
+    file): returns ``(result, exp, report_paths, photoperiod_h)``. Bad input raises
+    BatchInputError with nothing written; Ctrl-C or SIGTERM during start-up is held until it is
+    safe and raises KeyboardInterrupt then."""
     from ..core.interrupts import held_interrupts
 
     path = Path(path)
-    out = Path(out) if out is not None else path.with_name(f"{path.stem}-greenflux")
     registered = False
     try:
         with held_interrupts() as pending:
@@ -310,6 +310,11 @@ def run(path, photons=None, seed=None, out=None, save=False, progress=True, targ
             open_blend(path)
             pending.check()
             scene = bpy.context.scene
+            if scene_name is not None:
+                scene = bpy.data.scenes.get(scene_name)
+                if scene is None:
+                    raise BatchInputError(f"{str(path)!r} has no scene {scene_name!r} (scenes: "
+                                          f"{', '.join(repr(s.name) for s in bpy.data.scenes)})")
             if photons is not None:
                 _override_photons(scene.greenflux, photons)
             if seed is not None:
@@ -319,6 +324,24 @@ def run(path, photons=None, seed=None, out=None, save=False, progress=True, targ
             prepared = prepare_trace(scene, out, save=save, source=str(path))
             pending.check()
         result, exp, paths = finish_trace(prepared, progress=progress)
+    finally:
+        if registered:
+            from .. import unregister
+            unregister()
+    return result, exp, paths, photoperiod_h
+
+
+def run(path, photons=None, seed=None, out=None, save=False, progress=True, target_error=None,
+        time_limit=None) -> int:
+    """The ``run`` command; returns the exit code. Errors are one line on stderr. ``target_error``
+    (a fraction, e.g. 0.01) and ``time_limit`` (s) override the scene's; ``photons`` is then the
+    upper bound. Ctrl-C or SIGTERM during start-up (``import bpy``, registering, opening the file,
+    the export) is held until it is safe and ends the run with 130 and nothing written."""
+    path = Path(path)
+    out = Path(out) if out is not None else path.with_name(f"{path.stem}-greenflux")
+    try:
+        result, exp, paths, photoperiod_h = trace_file(path, out, photons, seed, save, progress, target_error,
+                                                       time_limit)
     except BatchInputError as e:
         print(f"greenflux run: {e}", file=sys.stderr)
         return EXIT_BAD_INPUT
@@ -334,10 +357,6 @@ def run(path, photons=None, seed=None, out=None, save=False, progress=True, targ
             raise
         print(f"greenflux run: {path}: {e}", file=sys.stderr)
         return EXIT_FAILED
-    finally:
-        if registered:
-            from .. import unregister
-            unregister()
     from ..bridge.results import trace_document
     print(summary(result, measured(exp), sensors=trace_document(exp, result)["sensors"], photoperiod_h=photoperiod_h))
     print(f"results: {paths['json']}, {paths['csv']} and {len(paths['charts'])} spectrum chart(s) in {out}"

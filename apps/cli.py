@@ -1,4 +1,4 @@
-"""Command line: ``python -m greenflux run | demo | bench | bench-peers | spectral-study | sensor-study | table1 | study |
+"""Command line: ``python -m greenflux run | compare | demo | bench | bench-peers | spectral-study | sensor-study | table1 | study |
 goniophotometer | scaling | sweep``.
 
 ``run`` and ``demo`` (the greenhouse) use Blender as a Python module (PyPI ``bpy``), imported only
@@ -14,6 +14,12 @@ def run(args) -> int:
     from .batch import run as run_blend
     return run_blend(args.file, photons=args.photons, seed=args.seed, out=args.out, save=args.save,
                      progress=not args.quiet, target_error=args.target_error, time_limit=args.time_limit)
+
+
+def compare(args) -> int:
+    from .compare import compare_files
+    return compare_files(args.a, args.b, args.out, scene_a=args.scene_a, scene_b=args.scene_b, photons=args.photons,
+                         seed=args.seed, progress=not args.quiet)
 
 
 def demo(args) -> int:
@@ -138,7 +144,17 @@ def main(argv=None) -> int:
     _use_project_mesa()
     parser = argparse.ArgumentParser(prog="python -m greenflux", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
-    p = sub.add_parser("run", help="trace a .blend headless: results.json/csv and spectrum charts")
+    p = sub.add_parser("compare", help="trace two designs (.blend files or scenes) and compare their sensor grids")
+    p.add_argument("a", help="design A: a .blend file")
+    p.add_argument("b", help="design B: a .blend file (the same file with --scene-b for another scene)")
+    p.add_argument("--scene-a", help="the scene of A to trace (default: its active scene)")
+    p.add_argument("--scene-b", help="the scene of B to trace (default: its active scene)")
+    p.add_argument("--out", required=True, help="folder for comparison.json/pdf and each design's reports")
+    p.add_argument("--photons", type=int, help="override both scenes' photon count")
+    p.add_argument("--seed", type=int, help="override both scenes' seed")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=compare)
+    p = sub.add_parser("run", help="trace a .blend headless: results.json/csv, report.pdf and spectrum charts")
     p.add_argument("file", help="the .blend file (its scene.greenflux settings are used)")
     p.add_argument("--photons", type=int, help="override the scene's photon count (with a target: the upper bound)")
     p.add_argument("--seed", type=int, help="override the scene's seed")
