@@ -41,6 +41,20 @@ def restrict(spd: Spectrum, lo_nm: float, hi_nm: float) -> Spectrum | None:
     return Spectrum(wl, spd(wl), name=f"{spd.name} {lo:g}-{hi:g} nm")
 
 
+def photopic_efficiency():
+    """CIE 1924 photopic V(λ) as an action spectrum, linear between colour-science's 1 nm values
+    (``SDS_LEFS_PHOTOPIC``, 360-830 nm, zero outside), for band integrals over buckets."""
+    from ..plant.action_spectra import ActionSpectrum
+    v_sd = colour_science().colorimetry.SDS_LEFS_PHOTOPIC["CIE 1924 Photopic Standard Observer"]
+    return ActionSpectrum(v_sd.wavelengths, v_sd.values, interpolation="linear", name="V(λ), CIE 1924 photopic",
+                          source="colour-science SDS_LEFS_PHOTOPIC")
+
+
+def max_luminous_efficacy_lm_w() -> float:
+    """K_m = 683 lm/W (colour-science's CONSTANT_K_M)."""
+    return float(colour_science().constants.CONSTANT_K_M)
+
+
 def luminous_efficacy_lm_w(spd: Spectrum) -> float:
     """K of the SPD, lm/W: K_m ∫ V S dλ / ∫ S dλ with colour-science's CIE 1924 photopic V(λ)
     (``SDS_LEFS_PHOTOPIC``, 360-830 nm at 1 nm, zero outside) and K_m (``CONSTANT_K_M`` = 683 lm/W).

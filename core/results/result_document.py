@@ -41,7 +41,8 @@ UNITS = {"absorbed_w": "W", "spectrum_w": "W per bucket", "wavelengths_nm": "nm 
          "absorbed_par_umol_s": "µmol/s, 400-700 nm", "absorbed_ypf_umol_s": "µmol/s, McCree RQE weighted",
          "assimilation_umol_co2_m2_s": "µmol CO2 m⁻² s⁻¹ (object mean, default leaf parameters)",
          "ppfd_umol_m2_s": "µmol m⁻² s⁻¹ (incident on the sensor, area-weighted mean)",
-         "irradiance_w_m2": "W/m² over the traced range", "ledger": "W", "timings": "s", "memory_bytes": "bytes"}
+         "irradiance_w_m2": "W/m² over the traced range", "illuminance_lx": "lx (CIE 1924 V(λ), K_m 683 lm/W)",
+         "ledger": "W", "timings": "s", "memory_bytes": "bytes"}
 
 
 def finite(x):
@@ -97,7 +98,9 @@ def _sensor_entry(result, name, object_name, is_instance, two_sided) -> dict:
              "uniformity_min_avg": finite(min_avg), "uniformity_min_max": finite(min_max),
              "ypf_umol_m2_s": finite(result.ypf(name, per_face=False)),
              "red_far_red": finite(result.red_far_red(name, per_face=False)),
-             "irradiance_w_m2": finite(np.sum(result.irradiance(name, per_face=False)))}
+             "irradiance_w_m2": finite(np.sum(result.irradiance(name, per_face=False))),
+             "illuminance_lx": finite(result.illuminance_lx(name, per_face=False)),
+             "illuminance_stderr_lx": finite(result.illuminance_stderr_lx(name, per_face=False))}
     if result.components:
         entry["components"] = {c: {"ppfd_umol_m2_s": finite(part.ppfd(name, per_face=False)),
                                    "ppfd_stderr_umol_m2_s": finite(part.ppfd_stderr(name, per_face=False))}

@@ -15,23 +15,27 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..light.lamp_output import max_luminous_efficacy_lm_w, photopic_efficiency
 from ..plant.action_spectra import mccree_rqe
 from ..plant.par import band_weights, par_fraction, par_weights_umol_per_j
 from ..plant.plant_figures import EXTENDED_PAR_BAND_NM, RED_FAR_RED_BANDS_NM, safe_ratio
 
 # Columns of the per-batch plant tallies.
-PLANT_FIGURES = ("par_w", "ppf", "eppf", "ypf", "red", "far_red")
+PLANT_FIGURES = ("par_w", "ppf", "eppf", "ypf", "red", "far_red", "lm")
 
 
 def plant_weights(grid) -> np.ndarray:
-    """(buckets, figures) weights, columns as PLANT_FIGURES: W of PAR per W, and µmol/J for the
-    photon figures (core.plant.par)."""
+    """(buckets, figures) weights, columns as PLANT_FIGURES: W of PAR per W, µmol/J for the
+    photon figures (core.plant.par), and lm/W: K_m times V(λ) averaged over the bucket's energy
+    (CIE 1924 photopic, colour-science; the photometric figure beside the plant ones)."""
     rqe = mccree_rqe()
     red, far_red = RED_FAR_RED_BANDS_NM["smith1982"]
+    v = photopic_efficiency()
     return np.column_stack([
         par_fraction(grid), par_weights_umol_per_j(grid),
         band_weights(grid, EXTENDED_PAR_BAND_NM), band_weights(grid, rqe.range_nm, weight=rqe),
-        band_weights(grid, red), band_weights(grid, far_red)])
+        band_weights(grid, red), band_weights(grid, far_red),
+        max_luminous_efficacy_lm_w() * band_weights(grid, v.range_nm, photons=False, weight=v)])
 
 
 class PlantFigures:
@@ -79,6 +83,28 @@ class PlantFigures:
     def par_w_m2(self, name: str, per_face: bool = True):
         """PAR energy flux density, W m⁻² (400-700 nm)."""
         return self._figure(name, per_face, "par_w")
+
+    def illuminance_lx(self, name: str, per_face: bool = True):
+        """Illuminance, lx: K_m ∫ E(λ) V(λ) dλ over the traced range (CIE 1924 photopic V,
+        K_m = 683 lm/W, colour-science), on sensor cells; for objects the absorbed luminous flux
+        per m². V(λ) outside the traced range is lost: see :meth:`illuminance_coverage`."""
+        return self._figure(name, per_face, "lm")
+
+    def illuminance_stderr_lx(self, name: str, per_face: bool = True):
+        return self._figure(name, per_face, "lm", stderr=True)
+
+    def luminous_flux_lm(self, name: str, per_face: bool = False, stderr: bool = False):
+        """Luminous flux (not per area), lm: absorbed by an object / its faces, or crossing cells."""
+        return self._figure(name, per_face, "lm", stderr=stderr, per_m2=False)
+
+    def illuminance_coverage(self) -> float:
+        """The share of ∫ V(λ) dλ (360-830 nm) inside the traced range: 1 for 360-830 nm or wider;
+        below 1, lux count only the light traced."""
+        v = photopic_efficiency()
+        lo, hi = float(self.grid.edges_nm[0]), float(self.grid.edges_nm[-1])
+        traced = band_weights([lo, hi], v.range_nm, photons=False, weight=v)[0] * (hi - lo)
+        whole = band_weights(list(v.range_nm), v.range_nm, photons=False, weight=v)[0] * (v.range_nm[1] - v.range_nm[0])
+        return float(traced / whole)
 
     def par_w_m2_stderr(self, name: str, per_face: bool = True):
         return self._figure(name, per_face, "par_w", stderr=True)

@@ -22,7 +22,7 @@ from greenflux.core.spectra.spectrum import SpectralGrid, Spectrum
 LAMP_AT = (0.1, 0.2, 2.0)
 POWER_W = 100.0
 SENSOR_ATTRIBUTES = ("greenflux_ppfd", "greenflux_ppfd_stderr", "greenflux_ypf", "greenflux_red_far_red",
-                     "greenflux_irradiance")
+                     "greenflux_irradiance", "greenflux_illuminance")
 
 
 def export(bpy):
