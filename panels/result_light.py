@@ -54,7 +54,8 @@ def _dli(ppfd, photoperiod_h):
 @functools.lru_cache(maxsize=16)
 def sensor_rows(text, photoperiod_h):
     """``((sensor name, rows), ...)``: each sensor's mean PPFD with its error, uniformity, daily
-    light integral over ``photoperiod_h``, YPF, R:FR and the PPFD of each light component."""
+    light integral over ``photoperiod_h``, YPF, R:FR, illuminance and the PPFD of each light
+    component."""
     result, _ = parse_result(text)
     sensors = (result or {}).get("sensors")
     if not isinstance(sensors, dict):
@@ -75,6 +76,9 @@ def sensor_rows(text, photoperiod_h):
             rows.append(("YPF", f"{float(entry['ypf_umol_m2_s']):.4g} {PPFD_UNIT}"))
         if entry.get("red_far_red") is not None:
             rows.append(("R:FR", f"{float(entry['red_far_red']):.3g}"))
+        if entry.get("illuminance_lx") is not None:  # results written before lux lack it
+            rows.append(("Illuminance", format_measurement(float(entry["illuminance_lx"]),
+                                                           entry.get("illuminance_stderr_lx"), "lx")))
         for component, figures in (entry.get("components") or {}).items():
             rows.append((f"PPFD {COMPONENT_LABELS.get(component, component).lower()}",
                          format_measurement(float(figures["ppfd_umol_m2_s"]), figures.get("ppfd_stderr_umol_m2_s"),

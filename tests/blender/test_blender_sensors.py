@@ -76,6 +76,13 @@ def test_a_sensor_plane_reads_the_lamp_face_by_face(blender):
     rows = dict(sensor_rows(scene.greenflux.result_json, 12.0)[0][1])
     assert rows["DLI (12 h)"] == f"{entry['ppfd_umol_m2_s'] * 12 * 3600e-6:.4g} mol m⁻² d⁻¹"
     assert rows["Uniformity"].startswith("min/avg ")
+    # lux: the same cells' irradiance times the equal-energy buckets' K (V(λ) per bucket, K_m 683)
+    from greenflux.core.results.result_plant import PLANT_FIGURES, plant_weights
+    k_lm_w = plant_weights(grid)[:, PLANT_FIGURES.index("lm")].mean()
+    assert k_lm_w == pytest.approx(683.0 * 106.857 / 500.0, rel=1e-3)  # equal energy, 300-800 nm: K_m ∫V dλ / 500 nm
+    np.testing.assert_allclose(face_attribute(mesh, "greenflux_illuminance"),
+                               face_attribute(mesh, "greenflux_irradiance") * k_lm_w, rtol=1e-5)
+    assert rows["Illuminance"].endswith(" lx") and entry["illuminance_lx"] > 0
 
 
 def test_a_sensor_blocks_nothing(blender):
