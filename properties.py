@@ -174,6 +174,11 @@ class GreenFluxSceneSettings(bpy.types.PropertyGroup):
                                 type=bpy.types.Collection)
     display_attribute: EnumProperty(name="Show", description="The per-face figure shown as false colour on traced meshes",
                                     items=DISPLAY_ATTRIBUTES, default="greenflux_absorbed_density")
+    legend_lock: BoolProperty(name="Lock Range", default=False,
+                              description="Colour the model over the range below instead of the traced meshes' own "
+                                          "min to max, so that designs can be put on one scale")
+    legend_min: FloatProperty(name="From", default=0.0, description="Value at the low end of the colour map (locked)")
+    legend_max: FloatProperty(name="To", default=1.0, description="Value at the high end of the colour map (locked)")
     daylight: PointerProperty(description="Sun and sky of the trace (date, place, sky model, spectra)",
                               type=GreenFluxDaylightSettings)
     photoperiod_h: FloatProperty(name="Photoperiod", default=16.0, min=0.0, max=24.0,

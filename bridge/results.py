@@ -233,22 +233,31 @@ def _face_values(mesh, attribute_name):
     return values
 
 
-def false_colour(bl_scene, mesh, attribute_name):
-    """Colour ``mesh`` by a face attribute through the viridis map (perceptually uniform; matplotlib's
-    table) and make that colour its active colour attribute. The range is the attribute's over every
-    traced mesh of ``bl_scene`` (one legend for all); returns (lo, hi, units).
-
-    The colours go on the CORNER domain: Blender's viewport shows only point and corner colours."""
-    import matplotlib
-
+def colour_range(bl_scene, mesh, attribute_name) -> tuple[float, float]:
+    """The false-colour range: the scene's locked one (``scene.greenflux.legend_lock``: shared
+    between scenes and files by copying it), else the attribute's over every traced mesh."""
+    props = bl_scene.greenflux
+    if props.legend_lock:
+        return float(props.legend_min), float(props.legend_max)
     lo, hi = np.inf, -np.inf
     for other in traced_meshes(bl_scene, attribute_name) + [mesh]:
         v = _face_values(other, attribute_name)
         v = v[np.isfinite(v)]  # R:FR is NaN where no light came
         if len(v):
             lo, hi = min(lo, float(v.min())), max(hi, float(v.max()))
-    if not np.isfinite(lo):
-        lo = hi = 0.0
+    return (lo, hi) if np.isfinite(lo) else (0.0, 0.0)
+
+
+def false_colour(bl_scene, mesh, attribute_name):
+    """Colour ``mesh`` by a face attribute through the viridis map (perceptually uniform; matplotlib's
+    table) and make that colour its active colour attribute. The range is the scene's locked one or
+    the attribute's over every traced mesh of ``bl_scene`` (one legend for all: colour_range);
+    values beyond a locked range take its end colours. Returns (lo, hi, units).
+
+    The colours go on the CORNER domain: Blender's viewport shows only point and corner colours."""
+    import matplotlib
+
+    lo, hi = colour_range(bl_scene, mesh, attribute_name)
     values = _face_values(mesh, attribute_name).astype(np.float64)
     t = np.clip((values - lo) / (hi - lo), 0.0, 1.0) if hi > lo else np.zeros_like(values)
     rgba = matplotlib.colormaps["viridis"](np.nan_to_num(t)).astype(np.float32)  # sRGB-encoded

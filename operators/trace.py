@@ -20,7 +20,7 @@ from bpy.props import BoolProperty
 
 from ..bridge.export import export_scene
 from ..bridge.light_model import panel_photons, scene_settings
-from ..bridge.results import clear_results, false_colour, load_document, store_legend, store_results, \
+from ..bridge.results import clear_results, colour_range, false_colour, load_document, store_legend, store_results, \
     traced_meshes
 from ..bridge.trace_outlook import outlook
 from ..core.errors import GreenFluxError
@@ -320,6 +320,33 @@ class GREENFLUX_OT_show_attribute(bpy.types.Operator):
         return {"FINISHED"}
 
 
+class GREENFLUX_OT_lock_legend(bpy.types.Operator):
+    """Lock the colour range at the one the model shows now and give it to every scene of the
+    file, so that all designs are coloured on one scale"""
+
+    bl_idname = "greenflux.lock_legend"
+    bl_label = "Lock Range for All Scenes"
+    bl_options = {"REGISTER", "UNDO"}
+
+    def execute(self, context):
+        props = context.scene.greenflux
+        if not props.legend_lock:  # lock at the range shown (the traced meshes' own)
+            name = props.display_attribute
+            meshes = traced_meshes(context.scene, name)
+            if not meshes:
+                self.report({"ERROR"}, f"GreenFlux: no mesh of scene {context.scene.name!r} carries {name!r}: "
+                                       "trace first, or set From and To and tick Lock Range")
+                return {"CANCELLED"}
+            props.legend_min, props.legend_max = colour_range(context.scene, meshes[0], name)
+            props.legend_lock = True
+        for scene in bpy.data.scenes:
+            other = scene.greenflux
+            other.legend_lock, other.legend_min, other.legend_max = True, props.legend_min, props.legend_max
+        self.report({"INFO"}, f"GreenFlux: colour range {props.legend_min:.4g} to {props.legend_max:.4g} "
+                              f"locked in {len(bpy.data.scenes)} scene(s)")
+        return {"FINISHED"}
+
+
 class GREENFLUX_OT_clear_results(bpy.types.Operator):
     """Remove GreenFlux result attributes and the stored result from the scene"""
 
@@ -341,4 +368,4 @@ class GREENFLUX_OT_clear_results(bpy.types.Operator):
         return {"FINISHED"}
 
 
-classes = (GREENFLUX_OT_trace, GREENFLUX_OT_show_attribute, GREENFLUX_OT_clear_results)
+classes = (GREENFLUX_OT_trace, GREENFLUX_OT_show_attribute, GREENFLUX_OT_lock_legend, GREENFLUX_OT_clear_results)

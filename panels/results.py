@@ -84,6 +84,21 @@ def draw_display(layout, props):
     row = layout.row(align=True)
     row.operator(SHOW_OPERATOR, text="Show on Model", icon="COLOR")
     row.operator(CLEAR_OPERATOR, text="", icon="TRASH")
+    draw_range(layout, props)
+
+
+LOCK_OPERATOR = "greenflux.lock_legend"
+
+
+def draw_range(layout, props):
+    """The colour range: automatic (the traced meshes' min to max) or locked, and shared."""
+    row = layout.row(align=True)
+    row.prop(props, "legend_lock")
+    row.operator(LOCK_OPERATOR, text="All Scenes", icon="LINKED")
+    if props.legend_lock:
+        row = layout.row(align=True)
+        row.prop(props, "legend_min")
+        row.prop(props, "legend_max")
 
 
 def draw_legend(layout, view):

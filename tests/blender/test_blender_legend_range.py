@@ -1,0 +1,75 @@
+"""The colour range locked and shared by two scenes (issue 14 item 2, in part): two designs with
+different light levels, shown on one scale, give the same colour to the same value; unlocked,
+each is coloured over its own min to max."""
+
+import numpy as np
+
+from blender_helpers import black_plane, light
+
+
+def _colours(mesh):
+    colour = mesh.color_attributes["greenflux_false_colour"] if "greenflux_false_colour" in mesh.color_attributes \
+        else mesh.color_attributes.active_color
+    rgba = np.empty(len(colour.data) * 4, dtype=np.float32)
+    colour.data.foreach_get("color_srgb", rgba)
+    return rgba.reshape(-1, 4)
+
+
+def _values(mesh):
+    attr = mesh.attributes["greenflux_absorbed_density"]
+    v = np.empty(len(attr.data), dtype=np.float32)
+    attr.data.foreach_get("value", v)
+    return v
+
+
+def test_a_locked_range_puts_two_scenes_on_one_scale(blender):
+    bpy = blender
+    bright = bpy.context.scene
+    bright.name = "Bright"
+    dim = bpy.data.scenes.new("Dim")
+    for scene, power in ((bright, 400.0), (dim, 100.0)):
+        with bpy.context.temp_override(scene=scene):
+            obj, _, _ = black_plane(bpy, f"Floor {scene.name}", n=4)
+            if obj.name not in scene.collection.objects:
+                for s in obj.users_scene:
+                    s.collection.objects.unlink(obj)
+                scene.collection.objects.link(obj)
+            lamp = light(bpy, f"Lamp {scene.name}", location=(0.0, 0.0, 2.0))
+            for s in lamp.users_scene:
+                s.collection.objects.unlink(lamp)
+            scene.collection.objects.link(lamp)
+            lamp.data.greenflux.power_mode, lamp.data.greenflux.power_w = "RADIANT", power
+            scene.greenflux.photons = 20_000
+            assert bpy.ops.greenflux.trace() == {"FINISHED"}
+            assert bpy.ops.greenflux.show_attribute() == {"FINISHED"}
+    floor_b, floor_d = bpy.data.objects["Floor Bright"].data, bpy.data.objects["Floor Dim"].data
+    # unlocked: each over its own range, so both show the full colour map
+    assert np.allclose(_colours(floor_b).max(axis=0), _colours(floor_d).max(axis=0), atol=0.02)
+    # lock at the bright design's range and share it with every scene of the file
+    with bpy.context.temp_override(scene=bright):
+        assert bpy.ops.greenflux.lock_legend() == {"FINISHED"}
+    lo, hi = bright.greenflux.legend_min, bright.greenflux.legend_max
+    vb = _values(floor_b)
+    assert (lo, hi) == (float(vb.min()), float(vb.max()))
+    assert dim.greenflux.legend_lock and (dim.greenflux.legend_min, dim.greenflux.legend_max) == (lo, hi)
+    for scene in (bright, dim):
+        with bpy.context.temp_override(scene=scene):
+            assert bpy.ops.greenflux.show_attribute() == {"FINISHED"}
+    # both coloured by one map: value -> viridis((v - lo) / (hi - lo)), clipped; the dim design (a
+    # quarter of the light) lies below the bright one's lowest face: all at the map's low end
+    import matplotlib
+    from greenflux.bridge.results import colour_range
+    assert colour_range(dim, floor_d, "greenflux_absorbed_density") == (lo, hi)
+    viridis = matplotlib.colormaps["viridis"]
+    for mesh in (floor_b, floor_d):
+        v = np.repeat(_values(mesh), 4)  # grid quads: four corners each
+        expected = viridis(np.clip((v - lo) / (hi - lo), 0.0, 1.0))
+        assert np.allclose(_colours(mesh), expected, atol=1.5 / 255)
+    assert _values(floor_d).max() < lo
+    unlock = dim.greenflux
+    unlock.legend_lock = False
+    with bpy.context.temp_override(scene=dim):
+        assert bpy.ops.greenflux.show_attribute() == {"FINISHED"}
+    vd = np.repeat(_values(floor_d), 4)
+    own = viridis((vd - vd.min()) / (vd.max() - vd.min()))
+    assert np.allclose(_colours(floor_d), own, atol=1.5 / 255)  # unlocked: its own min to max again
