@@ -120,7 +120,9 @@ class TraceAccumulator:
             cells = counts[BINDING.SENSOR_TALLY].astype(np.float64).reshape(-1, nc) @ to_buckets
             whole = np.stack([cells[sl].sum(axis=0) for sl in plan.sensors.cell_slices.values()])
             sensor = {"sensor": cells, "sensor_whole": whole, "sensor_plant": cells @ plant,
-                      "sensor_whole_plant": whole @ plant}
+                      "sensor_whole_plant": whole @ plant,
+                      # over all buckets, per batch: exact errors of the totals (buckets are correlated)
+                      "sensor_total": cells.sum(axis=1), "sensor_whole_total": whole.sum(axis=1)}
         self.stats.add(batch_photons, object=obj_w, object_total=obj_w.sum(axis=1), face=face_w,
                        face_total=face_w.sum(axis=1), ledger=ledger_w, ledger_total=ledger_w.sum(axis=1),
                        object_plant=obj_w @ plant, face_plant=face_w @ plant, **sensor)

@@ -75,7 +75,7 @@ def statistics_elements(rows: int, faces: int, buckets: int, plant: int, cells: 
            "face_plant": faces * plant}
     if sensors:
         out.update({"sensor": cells * buckets, "sensor_whole": sensors * buckets, "sensor_plant": cells * plant,
-                    "sensor_whole_plant": sensors * plant})
+                    "sensor_whole_plant": sensors * plant, "sensor_total": cells, "sensor_whole_total": sensors})
     return out
 
 

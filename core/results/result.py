@@ -132,6 +132,24 @@ class TraceResult(PlantFigures):
         """1-sigma standard error of :meth:`irradiance`, same shape."""
         return self._irradiance(name, per_face, stderr=True)
 
+    def irradiance_total(self, name: str, per_face: bool = True) -> np.ndarray:
+        """Plane irradiance over the whole traced range, W/m²: per cell (cells,), or the sensor's
+        area-weighted mean with ``per_face=False``."""
+        return self._irradiance_total(name, per_face, stderr=False)
+
+    def irradiance_total_stderr(self, name: str, per_face: bool = True) -> np.ndarray:
+        """The exact 1-sigma error of :meth:`irradiance_total`: the totals are tallied per batch,
+        because one photon carries several buckets (the buckets' errors do not simply add)."""
+        return self._irradiance_total(name, per_face, stderr=True)
+
+    def _irradiance_total(self, name, per_face, stderr):
+        self._sensor_rows(name, per_face, stderr)  # the KeyError naming the sensors
+        get = self._stderr if stderr else self._total
+        area = self._sensors[1][name]
+        if per_face:
+            return get("sensor_total")[self._sensors[0][name]] / area
+        return get("sensor_whole_total")[list(self._sensors[0]).index(name)] / area.sum()
+
     def _irradiance(self, name, per_face, stderr):
         power = self._sensor_rows(name, per_face, stderr)
         area = self._sensors[1][name]

@@ -109,7 +109,9 @@ def test_sensor_csv_has_a_row_per_cell_with_photon_figures_and_errors(gl, tmp_pa
                                ("red_far_red", result.red_far_red(name)), ("par_w_m2", result.par_w_m2(name)),
                                ("par_stderr_w_m2", result.par_w_m2_stderr(name)),
                                ("illuminance_lx", result.illuminance_lx(name)),
-                               ("illuminance_stderr_lx", result.illuminance_stderr_lx(name))):
+                               ("illuminance_stderr_lx", result.illuminance_stderr_lx(name)),
+                               ("irradiance_w_m2", result.irradiance_total(name)),
+                               ("irradiance_stderr_w_m2", result.irradiance_total_stderr(name))):
             assert [float(r[column]) for r in mine] == list(values), column
         spectra = np.array([[float(r[c]) for c in rows[0] if c.startswith("w_m2_")] for r in mine])
         assert np.array_equal(spectra, result.irradiance(name))

@@ -118,3 +118,35 @@ def test_plant_figures_of_sensors_and_faces(gl):
     assert np.all(np.abs(cells / lamp - 1.0) < 0.01)
     assert res.dli_mol_m2_d("bench", 16.0, per_face=False) == pytest.approx(
         res.ppfd("bench", per_face=False) * 16 * 3600 / 1e6, rel=1e-12)
+
+
+def test_irradiance_totals_carry_their_exact_errors(gl):
+    """Totals over buckets are tallied per batch: with one spectral channel (grey scene) the
+    buckets move together and the total's error is the sum of theirs; with one sampled bucket per
+    photon it is below even their root-sum-square; and the total matches the analytic irradiance
+    of the point lamp within its own error."""
+    scene = gf.Scene()
+    v, f = grid_plane(20.0, 20.0, 2, 2, z_m=0.0)
+    scene.add_mesh("floor", v, f, gf.Material("black", reflectance=0.0))
+    lamp = scene.add_lamp(gf.PointLamp((0.3, -0.2, 2.0), power=400.0))
+    gv, gf_, two, cells = sensor_grid(4.0, 4.0, 4, 4, height_m=0.5)
+    scene.add_sensor("up", gv, gf_, two, cells)
+    grey = gf.trace(scene, photons=100_000, seed=9, batches=16, sensor_direct="photons")
+    assert grey.spectral_strategy == "grey"
+    np.testing.assert_allclose(grey.irradiance_total_stderr("up"), grey.irradiance_stderr("up").sum(axis=1),
+                               rtol=1e-9)
+    np.testing.assert_allclose(grey.irradiance_total("up"), grey.irradiance("up").sum(axis=1), rtol=1e-12)
+    area = grey.sensor_areas_m2("up")  # 1 m² cells
+    truth = 400.0 / (4 * np.pi) * np.bincount(cells, triangle_solid_angle_sr(gv[gf_], lamp.position), 16) / area
+    z = (grey.irradiance_total("up") - truth) / grey.irradiance_total_stderr("up")
+    assert np.abs(z).max() < stats.t.isf(0.001 / 16, 15)
+    full = gf.trace(scene, photons=100_000, seed=9, batches=16, sensor_direct="photons", spectral="sampled")
+    per_bucket = full.irradiance_stderr("up")
+    total = full.irradiance_total_stderr("up")
+    assert np.all(total <= per_bucket.sum(axis=1) * (1 + 1e-12))
+    # one bucket per photon: a photon in one bucket is in no other, the buckets' batch values are
+    # anticorrelated, and the total is far better known than even their root-sum-square says
+    # (0.02-0.05 against 0.09-0.21 W/m² here)
+    assert np.all(total < np.sqrt((per_bucket ** 2).sum(axis=1)))
+    whole = full.irradiance_total("up", per_face=False)
+    assert whole == pytest.approx(float(np.sum(full.irradiance_total("up") * area) / area.sum()), rel=1e-12)
