@@ -22,7 +22,8 @@ import numpy as np
 
 from ..scenes.greenhouse_geometry import (BENCH_HEIGHT_M, BENCH_R, BENCH_SIZE_M, BENCH_Y_M, FLOOR_R, LAMP_HEIGHT_M,
                                          LAMP_POWER_W, LAMP_SIZE_M, LAMP_SPECTRUM, LAMP_XY_M, PLANT_HEIGHT_M,
-                                         PLANTS_PER_ROW, ROWS_PER_BENCH, STEM_R, bench, floor_grid, plant)
+                                         PLANTS_PER_ROW, ROWS_PER_BENCH, STEM_R, bench, floor_grid, plant,
+                                         quad_grid)
 
 LEAF_PRESET = "tomato"   # presets/leaves: PROSPECT-D traits with provenance
 SENSOR_CELLS = (8, 4)    # cells of each bench's PPFD grid, along x and y
@@ -78,7 +79,7 @@ def build_scene(bpy, photons, seed):
                 obj.location = (x, row_y, BENCH_HEIGHT_M)
                 obj.rotation_euler[2] = float(rng.uniform(0.0, 2.0 * math.pi))
         nx, ny = SENSOR_CELLS
-        sensor = _mesh_object(bpy, f"PAR grid {b}", *sensor_grid_mesh(BENCH_SIZE_M, nx, ny), [], "SENSOR")
+        sensor = _mesh_object(bpy, f"PAR grid {b}", *quad_grid(BENCH_SIZE_M, nx, ny), [], "SENSOR")
         sensor.location = (0.0, y, SENSOR_HEIGHT_M)
     for i, (x, y) in enumerate(LAMP_XY_M, start=1):
         light = bpy.data.lights.new(f"LED bar {i}", "AREA")
@@ -94,16 +95,6 @@ def build_scene(bpy, photons, seed):
     scene.collection.objects.link(camera)
     scene.camera = camera
     return benches
-
-
-def sensor_grid_mesh(size_m, nx, ny):
-    """A flat nx × ny grid of quads of size_m (x, y) centred on the origin, normals up."""
-    xs = np.linspace(-size_m[0] / 2, size_m[0] / 2, nx + 1)
-    ys = np.linspace(-size_m[1] / 2, size_m[1] / 2, ny + 1)
-    vertices = [(x, y, 0.0) for y in ys for x in xs]
-    faces = [(j * (nx + 1) + i, j * (nx + 1) + i + 1, (j + 1) * (nx + 1) + i + 1, (j + 1) * (nx + 1) + i)
-             for j in range(ny) for i in range(nx)]
-    return vertices, faces
 
 
 def bench_top_ppfd(result, bench_name) -> float:

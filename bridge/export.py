@@ -133,7 +133,7 @@ class _Exporter:
         self.materials = MaterialCache(self.files, grid)
         self.meshes, self.instance_counts, self.face_meshes, self.prototypes = {}, {}, {}, {}
         self.faceless, self.with_faces, self.instancers, self.skipped_lights = {}, set(), set(), []
-        self.material_checked = set()
+        self.material_checked, self.render_checked = set(), set()  # objects warned about once
         self.auto_faces, self.auto_per_object = 0, []  # Measure "Automatic": faces per face so far, and beyond
 
     def run(self) -> SceneExport:
@@ -293,8 +293,8 @@ class _Exporter:
             measure = self._automatic_measure(name, is_instance, local.polygon_count)
         if measure == "SENSOR":
             self.out.sensors.append(add_sensor(out.scene, name, original, is_instance, vertices, faces, local))
-            if not original.hide_render and original.as_pointer() not in self.material_checked:
-                self.material_checked.add(original.as_pointer())  # once per object
+            if not original.hide_render and original.as_pointer() not in self.render_checked:
+                self.render_checked.add(original.as_pointer())  # once per object, not per instance
                 out.warnings.append(f"sensor {original.name!r} shows in renders and hides what lies behind it: "
                                     "turn off Object > Visibility > Renders")
             return

@@ -24,14 +24,19 @@ LAMP_HEIGHT_M, LAMP_SIZE_M, LAMP_POWER_W, LAMP_SPECTRUM = 2.4, (1.0, 0.2), 150.0
 LAMP_XY_M = ((-1.0, -1.0), (1.0, -1.0), (-1.0, 1.0), (1.0, 1.0))
 
 
-def floor_grid():
-    (w, d), cell = FLOOR_SIZE_M, FLOOR_CELL_M
-    nx, ny = int(round(w / cell)), int(round(d / cell))
+def quad_grid(size_m, nx, ny):
+    """A flat nx × ny grid of quads, size_m = (width, depth), centred on the origin at z = 0, normals up."""
+    (w, d) = size_m
     xs, ys = np.linspace(-w / 2, w / 2, nx + 1), np.linspace(-d / 2, d / 2, ny + 1)
     vertices = [(x, y, 0.0) for y in ys for x in xs]
     faces = [(j * (nx + 1) + i, j * (nx + 1) + i + 1, (j + 1) * (nx + 1) + i + 1, (j + 1) * (nx + 1) + i)
              for j in range(ny) for i in range(nx)]
     return vertices, faces
+
+
+def floor_grid():
+    (w, d), cell = FLOOR_SIZE_M, FLOOR_CELL_M
+    return quad_grid(FLOOR_SIZE_M, int(round(w / cell)), int(round(d / cell)))
 
 
 def box(centre, size):

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from ..plant.plant_figures import dli_mol_m2_d
-from .report_pdf import A4_IN, _text_page, lamp_schedule
+from .report_pdf import cell_map, lamp_schedule, new_page, save_pages, text_page
 
 
 def ppf_per_electrical_w(scene, grid) -> float | None:
@@ -58,33 +58,10 @@ def compare(result_a, scene_a, result_b, scene_b, photoperiod_h: float = 16.0) -
             "only_in_b": [n for n in result_b.sensors if n not in result_a.sensors]}
 
 
-def _map(fig, rect, sensor, values, cmap, lo, hi, title, label):
-    from matplotlib.collections import PolyCollection
-    from mpl_toolkits.axes_grid1 import make_axes_locatable
-    ax = fig.add_axes(rect)
-    tris = sensor.triangles[:, :, :2]
-    polys = PolyCollection(tris, array=np.asarray(values)[sensor.cells], cmap=cmap, edgecolors="face",
-                           linewidths=0.6, antialiased=False)
-    polys.set_clim(lo, hi if hi > lo else lo + 1.0)
-    ax.add_collection(polys)
-    ax.set_xlim(tris[..., 0].min(), tris[..., 0].max())
-    ax.set_ylim(tris[..., 1].min(), tris[..., 1].max())
-    ax.set_aspect("equal")
-    ax.set_title(title, fontsize=10)
-    ax.tick_params(labelsize=7)
-    fig.colorbar(polys, cax=make_axes_locatable(ax).append_axes("right", size="3%", pad=0.08)).set_label(label, fontsize=8)
-
-
 def write_comparison_pdf(path, comparison: dict, labels: tuple[str, str], result_a, scene_a, result_b,
                          png_dir=None) -> Path:
     """The comparison as a PDF: a summary page, then per shared sensor A, B and B - A maps; with
     ``png_dir`` also each page as ``comparison-page-<n>.png`` there."""
-    import matplotlib
-    matplotlib.use("Agg", force=False)
-    from matplotlib.backends.backend_pdf import PdfPages
-    from matplotlib.figure import Figure
-
-    path = Path(path)
     la, lb = labels
     rows = []
     for c in comparison["sensors"]:
@@ -100,8 +77,8 @@ def write_comparison_pdf(path, comparison: dict, labels: tuple[str, str], result
     efficacy = [("PPF per electrical W", "  ".join(f"{k.upper()} {v:.3g} µmol/J" if v else f"{k.upper()} not stated"
                                                    for k, v in eff.items()))]
     pages = []
-    fig = Figure(figsize=A4_IN, dpi=100)
-    _text_page(fig, "GreenFlux comparison", [("Designs", [("A", la), ("B", lb)]), ("Lamps", efficacy),
+    fig = new_page()
+    text_page(fig, "GreenFlux comparison", [("Designs", [("A", la), ("B", lb)]), ("Lamps", efficacy),
                                              ("Sensor grids (± 1σ)", rows or [("", "no sensor grid in both")])])
     pages.append(fig)
     sensors = {s.name: s for s in scene_a.sensors}
@@ -111,17 +88,11 @@ def write_comparison_pdf(path, comparison: dict, labels: tuple[str, str], result
         lo, hi = float(min(a.min(), b.min())), float(max(a.max(), b.max()))
         d = b - a
         span = float(np.abs(d).max()) or 1.0
-        fig = Figure(figsize=A4_IN, dpi=100)
+        fig = new_page()
         fig.text(0.08, 0.96, f"{name}: PPFD (µmol m⁻² s⁻¹)", fontsize=13, weight="bold", va="top")
-        unit = "µmol m⁻² s⁻¹"
-        _map(fig, (0.08, 0.64, 0.80, 0.26), sensors[name], a, "viridis", lo, hi, f"A: {la}", unit)
-        _map(fig, (0.08, 0.35, 0.80, 0.26), sensors[name], b, "viridis", lo, hi, f"B: {lb} (same scale)", unit)
-        _map(fig, (0.08, 0.06, 0.80, 0.26), sensors[name], d, "RdBu", -span, span, "B - A", unit)
+        cell_map(fig, (0.08, 0.64, 0.80, 0.26), sensors[name], a, value_range=(lo, hi), title=f"A: {la}")
+        cell_map(fig, (0.08, 0.35, 0.80, 0.26), sensors[name], b, value_range=(lo, hi), title=f"B: {lb} (same scale)")
+        cell_map(fig, (0.08, 0.06, 0.80, 0.26), sensors[name], d, cmap="RdBu", value_range=(-span, span),
+                 title="B - A")
         pages.append(fig)
-    with PdfPages(path, metadata={"Title": "GreenFlux comparison", "Creator": "GreenFlux"}) as pdf:
-        for fig in pages:
-            pdf.savefig(fig)
-    if png_dir is not None:
-        for i, fig in enumerate(pages, 1):
-            fig.savefig(Path(png_dir) / f"comparison-page-{i}.png", dpi=80)
-    return path
+    return save_pages(path, pages, "GreenFlux comparison", png_dir, "comparison")

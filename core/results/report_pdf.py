@@ -28,12 +28,12 @@ MAX_SPECTRA = 8
 MAX_OBJECT_ROWS = 20
 
 
-def _figure():
+def new_page():
     from matplotlib.figure import Figure
     return Figure(figsize=A4_IN, dpi=100)
 
 
-def _text_page(fig, title: str, blocks: list[tuple[str, list[tuple[str, str]]]], top=0.95):
+def text_page(fig, title: str, blocks: list[tuple[str, list[tuple[str, str]]]], top=0.95):
     """A page of headed two-column tables (label, value), drawn as text."""
     fig.text(0.08, top, title, fontsize=16, weight="bold", va="top")
     y = top - 0.05
@@ -73,7 +73,7 @@ def _summary_page(fig, result, document, source: str):
               ("Checklist", warnings or [("", "no warnings")])]
     if result.partial:
         blocks.insert(0, ("PARTIAL RESULT", [("", "the trace was interrupted: figures are those of the photons traced")]))
-    _text_page(fig, "GreenFlux lighting report", blocks)
+    text_page(fig, "GreenFlux lighting report", blocks)
 
 
 def sensor_figures(result, name: str, photoperiod_h: float) -> dict:
@@ -88,33 +88,60 @@ def sensor_figures(result, name: str, photoperiod_h: float) -> dict:
             "red_far_red": float(result.red_far_red(name, per_face=False))}
 
 
-def _sensor_page(fig, result, sensor, photoperiod_h: float, ppfd_range=None):
+def cell_map(fig, rect, sensor, cell_values, *, cmap="viridis", value_range=None, title="",
+             label="PPFD (µmol m⁻² s⁻¹)"):
+    """A plan view of ``sensor``'s cells coloured by ``cell_values`` (one per cell), with a colour
+    bar as tall as the map; ``value_range`` (lo, hi) fixes the scale (default: the values')."""
     from matplotlib.collections import PolyCollection
     from mpl_toolkits.axes_grid1 import make_axes_locatable
-    cells = np.asarray(result.ppfd(sensor.name), dtype=np.float64)
-    ax = fig.add_axes((0.10, 0.52, 0.76, 0.40))
+    values = np.asarray(cell_values, dtype=np.float64)
+    ax = fig.add_axes(rect)
     tris = sensor.triangles[:, :, :2]
-    lo, hi = ppfd_range or (float(cells.min()), float(cells.max()))
+    lo, hi = value_range or (float(values.min()), float(values.max()))
     # each triangle in its cell's colour, its edges too (no seams between a cell's triangles)
-    polys = PolyCollection(tris, array=cells[sensor.cells], cmap="viridis", edgecolors="face", linewidths=0.6,
+    polys = PolyCollection(tris, array=values[sensor.cells], cmap=cmap, edgecolors="face", linewidths=0.6,
                            antialiased=False)
     polys.set_clim(lo, hi if hi > lo else lo + 1.0)
     ax.add_collection(polys)
     ax.set_xlim(tris[..., 0].min(), tris[..., 0].max())
     ax.set_ylim(tris[..., 1].min(), tris[..., 1].max())
     ax.set_aspect("equal")
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
-    ax.set_title(f"{sensor.name}: PPFD per cell (plan view)", fontsize=11)
+    ax.set_xlabel("x (m)", fontsize=8)
+    ax.set_ylabel("y (m)", fontsize=8)
+    ax.tick_params(labelsize=7)
+    ax.set_title(title, fontsize=10)
     bar = fig.colorbar(polys, cax=make_axes_locatable(ax).append_axes("right", size="3%", pad=0.1))
-    bar.set_label("PPFD (µmol m⁻² s⁻¹)")
+    bar.set_label(label, fontsize=8)
+    return ax
+
+
+def save_pages(path, pages, title: str, png_dir=None, png_stem="page") -> Path:
+    """The figures ``pages`` as one PDF at ``path``; with ``png_dir`` also each as
+    ``<png_stem>-page-<n>.png`` there (to look at, or to show in a README)."""
+    import matplotlib
+    matplotlib.use("Agg", force=False)  # headless; a GUI backend already chosen by a caller stays
+    from matplotlib.backends.backend_pdf import PdfPages
+
+    path = Path(path)
+    with PdfPages(path, metadata={"Title": title, "Creator": "GreenFlux"}) as pdf:
+        for fig in pages:
+            pdf.savefig(fig)
+    if png_dir is not None:
+        for i, fig in enumerate(pages, 1):
+            fig.savefig(Path(png_dir) / f"{png_stem}-page-{i}.png", dpi=80)
+    return path
+
+
+def _sensor_page(fig, result, sensor, photoperiod_h: float):
+    cells = np.asarray(result.ppfd(sensor.name), dtype=np.float64)
+    cell_map(fig, (0.10, 0.52, 0.76, 0.40), sensor, cells, title=f"{sensor.name}: PPFD per cell (plan view)")
     f = sensor_figures(result, sensor.name, photoperiod_h)
     rows = [("mean PPFD", f"{f['ppfd_mean']:.4g} ± {f['ppfd_stderr']:.2g} µmol m⁻² s⁻¹ (area-weighted, ± 1σ)"),
             ("min / max", f"{f['ppfd_min']:.4g} / {f['ppfd_max']:.4g} µmol m⁻² s⁻¹ over {len(cells)} cells"),
             ("uniformity", f"min/avg {f['uniformity_min_avg']:.3f}, min/max {f['uniformity_min_max']:.3f}"),
             ("DLI", f"{f['dli']:.3g} mol m⁻² d⁻¹ over a {photoperiod_h:g} h photoperiod"),
             ("YPF, R:FR", f"{f['ypf']:.4g} µmol m⁻² s⁻¹ (McCree), R:FR {f['red_far_red']:.3g}")]
-    _text_page(fig, "", [("Figures", rows)], top=0.46)
+    text_page(fig, "", [("Figures", rows)], top=0.46)
 
 
 def lamp_schedule(scene, grid) -> list[dict]:
@@ -148,7 +175,7 @@ def _lamp_page(fig, scene, grid):
     total = [("lamps", f"{sum(g['count'] for g in schedule)}"),
              ("radiant power", f"{sum(g['count'] * g['radiant_w'] for g in schedule):.5g} W"),
              ("PPF", f"{sum(g['count'] * g['ppf_umol_s'] for g in schedule):.5g} µmol/s")]
-    _text_page(fig, "Lamp schedule", [("Lamps (traced range)", rows), ("In all", total)])
+    text_page(fig, "Lamp schedule", [("Lamps (traced range)", rows), ("In all", total)])
 
 
 def _spectra_page(fig, result):
@@ -168,7 +195,7 @@ def _spectra_page(fig, result):
             for name in names[:MAX_OBJECT_ROWS]]
     if len(names) > MAX_OBJECT_ROWS:
         rows.append(("", f"… and {len(names) - MAX_OBJECT_ROWS} more objects (results.csv has them all)"))
-    _text_page(fig, "", [("Absorbed, per object (± 1σ)", rows)], top=0.47)
+    text_page(fig, "", [("Absorbed, per object (± 1σ)", rows)], top=0.47)
 
 
 def write_report_pdf(path, result, scene, document: dict, *, photoperiod_h: float = 16.0, source: str = "",
@@ -176,30 +203,19 @@ def write_report_pdf(path, result, scene, document: dict, *, photoperiod_h: floa
     """Write the report (module docstring) of ``result``, traced from the core ``scene``, with its
     results ``document`` (for the warnings) to ``path``; with ``png_dir`` also each page as
     ``report-page-<n>.png`` there."""
-    import matplotlib
-    matplotlib.use("Agg", force=False)
-    from matplotlib.backends.backend_pdf import PdfPages
-
-    path = Path(path)
     pages = []
-    fig = _figure()
+    fig = new_page()
     _summary_page(fig, result, document, source)
     pages.append(fig)
     for sensor in scene.sensors:
-        fig = _figure()
+        fig = new_page()
         _sensor_page(fig, result, sensor, photoperiod_h)
         pages.append(fig)
-    fig = _figure()
+    fig = new_page()
     _lamp_page(fig, scene, result.grid)
     pages.append(fig)
     if result.objects:
-        fig = _figure()
+        fig = new_page()
         _spectra_page(fig, result)
         pages.append(fig)
-    with PdfPages(path, metadata={"Title": "GreenFlux lighting report", "Creator": "GreenFlux"}) as pdf:
-        for fig in pages:
-            pdf.savefig(fig)
-    if png_dir is not None:
-        for i, fig in enumerate(pages, 1):
-            fig.savefig(Path(png_dir) / f"report-page-{i}.png", dpi=80)
-    return path
+    return save_pages(path, pages, "GreenFlux lighting report", png_dir, "report")

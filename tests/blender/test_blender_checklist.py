@@ -2,8 +2,8 @@
 results (a new mesh is measured per face), and a warning, naming the object and the fix, for
 each thing that traces without error but answers the wrong question: the default material, a
 sensor no light faces, a sensor with cells facing both ways, a light pointing away from
-everything, a sensor visible in renders. The operator reports them; the CLI prints the same list
-(tests/blender/test_cli_run.py prints exp.warnings)."""
+everything, a sensor visible in renders. The operator reports them and the CLI prints the same
+list."""
 
 import numpy as np
 import pytest

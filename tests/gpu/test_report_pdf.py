@@ -9,7 +9,7 @@ from pypdf import PdfReader
 
 import greenflux as gf
 from greenflux.core.results.report_files import write_reports
-from greenflux.core.results.report_pdf import lamp_schedule, sensor_figures
+from greenflux.core.results.report_pdf import lamp_schedule
 from greenflux.core.results.result_document import result_document
 from greenflux.scenes.primitives import grid_plane
 
@@ -46,14 +46,13 @@ def test_the_report_has_its_pages_and_the_results_figures(traced, tmp_path):
     assert "object 'floor' has no material" in pages[0] and "test scene" in pages[0]
     assert f"{result.photons:,}" in pages[0] and f"{result.ledger['emitted']:.6g} W" in pages[0]
     for page, name in zip(pages[1:3], ("bench", "aisle")):
-        f = sensor_figures(result, name, 14.0)
-        assert f["ppfd_mean"] == pytest.approx(float(result.ppfd(name, per_face=False)))
-        for shown in (f"{f['ppfd_mean']:.4g} ± {f['ppfd_stderr']:.2g}", f"{f['ppfd_min']:.4g} / {f['ppfd_max']:.4g}",
-                      f"min/avg {f['uniformity_min_avg']:.3f}, min/max {f['uniformity_min_max']:.3f}",
-                      f"{f['dli']:.3g} mol", "14 h photoperiod"):
+        cells = np.asarray(result.ppfd(name))
+        mean, se = float(result.ppfd(name, per_face=False)), float(result.ppfd_stderr(name, per_face=False))
+        u_avg, u_max = result.uniformity(name)
+        for shown in (f"{mean:.4g} ± {se:.2g}", f"{cells.min():.4g} / {cells.max():.4g}",
+                      f"min/avg {u_avg:.3f}, min/max {u_max:.3f}", f"{mean * 14 * 3600e-6:.3g} mol",
+                      f"{float(result.ypf(name, per_face=False)):.4g}", "14 h photoperiod"):
             assert shown.replace(" ", "") in page.replace(" ", ""), (name, shown)
-        u = np.asarray(result.ppfd(name))
-        assert f["uniformity_min_avg"] == pytest.approx(u.min() / float(result.ppfd(name, per_face=False)), rel=0.05)
     (group,) = lamp_schedule(scene, result.grid)  # two equal spots: one row of two
     assert group["count"] == 2 and group["name"] == "LED spot"
     # equal energy over the traced 400-800 nm: 3/4 of it is PAR, at a mean wavelength of 550 nm

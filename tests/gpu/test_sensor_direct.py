@@ -10,8 +10,8 @@ from scipy import stats
 
 import greenflux as gf
 from greenflux.core.geometry.sensor import sensor_grid
-from greenflux.core.geometry.triangles import triangle_solid_angle_sr
 from greenflux.scenes.primitives import box, grid_plane
+from test_sensors import point_lamp_over_black_floor
 
 PRESETS = Path(__file__).resolve().parents[2] / "presets" / "lamps"
 
@@ -20,15 +20,8 @@ def test_point_lamp_cells_match_the_analytic_irradiance(gl):
     """Direct light only (black floor): each cell's flux is I Ω of its two triangles; shadow rays
     find it with errors far below the photons' at the same photon count, and a cell facing away
     sees nothing."""
-    scene = gf.Scene()
-    v, f = grid_plane(20.0, 20.0, 2, 2, z_m=0.0)
-    scene.add_mesh("floor", v, f, gf.Material("black", reflectance=0.0))
-    lamp = scene.add_lamp(gf.PointLamp((0.3, -0.2, 2.0), power=400.0))
-    gv, gf_, two, cells = sensor_grid(4.0, 4.0, 8, 8, height_m=0.5)
-    scene.add_sensor("up", gv, gf_, two, cells)
+    scene, _, _, _, _, truth = point_lamp_over_black_floor(8)
     scene.add_sensor("down", *sensor_grid(4.0, 4.0, 8, 8, height_m=0.6, facing_up=False))
-    omega = np.bincount(cells, weights=triangle_solid_angle_sr(gv[gf_], lamp.position), minlength=64)
-    truth = 400.0 / (4 * np.pi) * omega / 0.25
     runs = {mode: gf.trace(scene, photons=200_000, seed=9, batches=32, sensor_direct=mode)
             for mode in ("photons", "shadow_rays")}
     for res in runs.values():
@@ -55,7 +48,7 @@ def compartment(lamp, spectral=False):
     cv, cf = grid_plane(1.0, 1.0, 1, 1, z_m=1.3, centre=(0.3, 0.6))
     scene.add_mesh("pane", cv, cf, gf.Cover("glass", 1.52, 0.95, haze=0.3))
     scene.add_sensor("bench", *sensor_grid(3.0, 3.0, 4, 4, height_m=0.4))
-    scene.add_sensor("meter", *sensor_grid(0.5, 0.5, 1, 1, height_m=0.7, centre=(0.6, -0.5)), )
+    scene.add_sensor("meter", *sensor_grid(0.5, 0.5, 1, 1, height_m=0.7, centre=(0.6, -0.5)))
     scene.add_lamp(lamp)
     return scene
 

@@ -44,21 +44,30 @@ def test_sensors_do_not_change_what_objects_absorb(gl, spectral):
     assert 0.5 * direct_w.sum() < float(np.sum(got_w - direct_w)) < 5.0 * direct_w.sum()  # 1.3 × here
 
 
-def test_grid_cells_match_point_lamp_irradiance(gl):
-    """Direct light only (black room): each cell's flux = I Ω of its two triangles; one-sided
-    cells facing down see nothing from above; a two-sided grid sees the same as one facing up."""
+def point_lamp_over_black_floor(cells_per_side, size_m=4.0, power_w=400.0, spectrum=None):
+    """A point lamp 2 m up over a black floor and an upward sensor grid "up" of cells_per_side²
+    cells, size_m wide, 0.5 m high: (scene, lamp, grid vertices, faces, cells, the cells' analytic
+    irradiance I Ω / A in W/m²). Only direct light reaches the grid."""
     scene = gf.Scene()
     v, f = grid_plane(20.0, 20.0, 2, 2, z_m=0.0)
     scene.add_mesh("floor", v, f, gf.Material("black", reflectance=0.0))
-    lamp = scene.add_lamp(gf.PointLamp((0.3, -0.2, 2.0), power=400.0))
-    gv, gf_, two, cells = sensor_grid(4.0, 4.0, 8, 8, height_m=0.5)
+    lamp = scene.add_lamp(gf.PointLamp((0.3, -0.2, 2.0), power=power_w, spectrum=spectrum))
+    gv, gf_, two, cells = sensor_grid(size_m, size_m, cells_per_side, cells_per_side, height_m=0.5)
     scene.add_sensor("up", gv, gf_, two, cells)
+    n = cells_per_side ** 2
+    omega = np.bincount(cells, weights=triangle_solid_angle_sr(gv[gf_], lamp.position), minlength=n)
+    truth_w_m2 = power_w / (4 * np.pi) * omega / (size_m / cells_per_side) ** 2
+    return scene, lamp, gv, gf_, cells, truth_w_m2
+
+
+def test_grid_cells_match_point_lamp_irradiance(gl):
+    """Direct light only (black room): each cell's flux = I Ω of its two triangles; one-sided
+    cells facing down see nothing from above; a two-sided grid sees the same as one facing up."""
+    scene, lamp, gv, gf_, cells, truth = point_lamp_over_black_floor(8)
     scene.add_sensor("down", *sensor_grid(4.0, 4.0, 8, 8, height_m=0.6, facing_up=False))
     scene.add_sensor("both", gv + [0, 0, 0.7], gf_[:, ::-1], True, cells)
     res = gf.trace(scene, photons=400_000, seed=9, batches=32)
-    omega = np.bincount(cells, weights=triangle_solid_angle_sr(gv[gf_], lamp.position), minlength=64)
     area = np.full(64, 0.25)
-    truth = 400.0 / (4 * np.pi) * omega / area  # W/m²
     got = res.irradiance("up").sum(axis=1)
     # Grey scene, one spectral channel: the buckets are fully correlated, so their errors add.
     assert res.spectral_strategy == "grey"
@@ -125,19 +134,13 @@ def test_irradiance_totals_carry_their_exact_errors(gl):
     buckets move together and the total's error is the sum of theirs; with one sampled bucket per
     photon it is below even their root-sum-square; and the total matches the analytic irradiance
     of the point lamp within its own error."""
-    scene = gf.Scene()
-    v, f = grid_plane(20.0, 20.0, 2, 2, z_m=0.0)
-    scene.add_mesh("floor", v, f, gf.Material("black", reflectance=0.0))
-    lamp = scene.add_lamp(gf.PointLamp((0.3, -0.2, 2.0), power=400.0))
-    gv, gf_, two, cells = sensor_grid(4.0, 4.0, 4, 4, height_m=0.5)
-    scene.add_sensor("up", gv, gf_, two, cells)
+    scene, _, _, _, _, truth = point_lamp_over_black_floor(4)
     grey = gf.trace(scene, photons=100_000, seed=9, batches=16, sensor_direct="photons")
     assert grey.spectral_strategy == "grey"
     np.testing.assert_allclose(grey.irradiance_total_stderr("up"), grey.irradiance_stderr("up").sum(axis=1),
                                rtol=1e-9)
     np.testing.assert_allclose(grey.irradiance_total("up"), grey.irradiance("up").sum(axis=1), rtol=1e-12)
     area = grey.sensor_areas_m2("up")  # 1 m² cells
-    truth = 400.0 / (4 * np.pi) * np.bincount(cells, triangle_solid_angle_sr(gv[gf_], lamp.position), 16) / area
     z = (grey.irradiance_total("up") - truth) / grey.irradiance_total_stderr("up")
     assert np.abs(z).max() < stats.t.isf(0.001 / 16, 15)
     full = gf.trace(scene, photons=100_000, seed=9, batches=16, sensor_direct="photons", spectral="sampled")
